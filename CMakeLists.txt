@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.25)
+project(attituded VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Real-time attitude daemon for the MPU-6050 on embedded Linux")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+
+option(ATT_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
+option(ATT_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(ATT_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+# Warnings for our own targets only (third-party headers come in as SYSTEM).
+add_library(att_warnings INTERFACE)
+target_compile_options(att_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wconversion -Wsign-conversion -Wshadow
+  -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wnull-dereference
+  $<$<BOOL:${ATT_WERROR}>:-Werror>)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(tomlplusplus 3 REQUIRED)
+
+add_subdirectory(daemon)
+add_subdirectory(drivers)
+add_subdirectory(tools)
+
+if(ATT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(ATT_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+install(FILES etc/attituded.toml DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/attituded)

@@ -1,0 +1,251 @@
+#include "config.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <algorithm>
+
+#include "toml_reader.hpp"
+
+namespace att {
+namespace {
+
+template <class T>
+bool get_int_as(TomlSection& s, const std::string& key, long long lo, long long hi, T* out) {
+  long long v = 0;
+  if (!s.get_int(key, lo, hi, &v)) return false;
+  *out = static_cast<T>(v);
+  return true;
+}
+
+// sensor.rotation: a name ("roll180") or a 3x3 row-major matrix [[..],[..],[..]].
+void read_rotation(TomlSection& s, SensorConfig* c) {
+  const toml::node* n = s.node("rotation");
+  if (!n) return;
+  std::string err;
+  if (const auto* str = n->as_string()) {
+    auto m = Mounting::from_name(str->get(), &err);
+    if (!m) return s.error(n, "rotation", err);
+    c->rotation = str->get();
+    c->mounting = *m;
+    return;
+  }
+  const auto* rows = n->as_array();
+  Eigen::Matrix3d r;
+  bool shape_ok = rows && rows->size() == 3;
+  for (std::size_t i = 0; shape_ok && i < 3; ++i) {
+    const auto* row = (*rows)[i].as_array();
+    shape_ok = row && row->size() == 3;
+    for (std::size_t j = 0; shape_ok && j < 3; ++j) {
+      const auto v = (*row)[j].value<double>();
+      shape_ok = v.has_value();
+      if (shape_ok) r(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = *v;
+    }
+  }
+  if (!shape_ok)
+    return s.error(n, "rotation", "expected a rotation name or a 3x3 array of numbers");
+  auto m = Mounting::from_matrix(r, &err);
+  if (!m) return s.error(n, "rotation", err);
+  c->rotation = "matrix";
+  c->mounting = *m;
+}
+
+void read_signs(TomlSection& s, const std::string& key, Vec3* out) {
+  std::vector<long long> v;
+  if (!s.get_int_list(key, -1, 1, &v)) return;
+  if (v.size() != 3 || std::count(v.begin(), v.end(), 0)) {
+    s.error(s.node(key), key, "expected three signs, each 1 or -1");
+    return;
+  }
+  *out = Vec3(static_cast<double>(v[0]), static_cast<double>(v[1]), static_cast<double>(v[2]));
+}
+
+void read_sim(TomlSection s, SimConfig* c) {
+  s.get_string("scenario", &c->scenario, {"rest", "tilt", "ramp", "replay"});
+  s.get_string("replay_file", &c->replay_file);
+  s.get_double("roll_deg", -180, 180, &c->roll_deg);
+  s.get_double("pitch_deg", -90, 90, &c->pitch_deg);
+  s.get_double("tilt_amplitude_deg", 0, 90, &c->tilt_amplitude_deg);
+  s.get_double("tilt_period_s", 0.1, 1e6, &c->tilt_period_s);
+  s.get_double("temp_start_c", -40, 125, &c->temp_start_c);
+  s.get_double("temp_rate_c_per_s", -10, 10, &c->temp_rate_c_per_s);
+  s.get_double("temp_end_c", -40, 125, &c->temp_end_c);
+  s.get_bool("seed_bias", &c->seed_bias);
+  s.get_double("gyro_noise_dps_rthz", 0, 10, &c->gyro_noise_dps_rthz);
+  s.get_double("accel_noise_g_rthz", 0, 1, &c->accel_noise_g_rthz);
+  get_int_as(s, "seed", 0, INT64_MAX, &c->seed);
+  s.finish();
+  if (c->scenario == "replay" && c->replay_file.empty())
+    s.error(nullptr, "replay_file", "required when scenario = \"replay\"");
+}
+
+void read_sensor(TomlSection s, SensorConfig* c) {
+  s.get_string("driver", &c->driver, {"mpu6050", "sim"});
+  if (s.get_string("device", &c->device) && (c->device.empty() || c->device[0] != '/'))
+    s.error(s.node("device"), "device", "must be an absolute path such as /dev/i2c-1");
+  long long addr = c->address;
+  if (s.get_int("address", 0x68, 0x69, &addr)) c->address = static_cast<int>(addr);
+  long long g = static_cast<int>(c->gyro_range);
+  if (s.get_int("gyro_range_dps", 250, 2000, &g)) {
+    if (auto r = gyro_range_from_dps(static_cast<int>(g))) c->gyro_range = *r;
+    else s.error(s.node("gyro_range_dps"), "gyro_range_dps", "must be 250, 500, 1000 or 2000");
+  }
+  long long a = static_cast<int>(c->accel_range);
+  if (s.get_int("accel_range_g", 2, 16, &a)) {
+    if (auto r = accel_range_from_g(static_cast<int>(a))) c->accel_range = *r;
+    else s.error(s.node("accel_range_g"), "accel_range_g", "must be 2, 4, 8 or 16");
+  }
+  long long d = c->dlpf_hz;
+  if (s.get_int("dlpf_hz", 5, 260, &d)) {
+    static constexpr int kDlpf[] = {260, 184, 94, 44, 21, 10, 5};
+    if (std::find(std::begin(kDlpf), std::end(kDlpf), d) != std::end(kDlpf))
+      c->dlpf_hz = static_cast<int>(d);
+    else s.error(s.node("dlpf_hz"), "dlpf_hz", "must be 260, 184, 94, 44, 21, 10 or 5");
+  }
+  get_int_as(s, "sample_rate_div", 0, 255, &c->sample_rate_div);
+  read_rotation(s, c);
+  read_signs(s, "accel_sign", &c->accel_sign);
+  read_signs(s, "gyro_sign", &c->gyro_sign);
+  std::vector<long long> w;
+  if (s.get_int_list("whoami", 0, 255, &w)) c->whoami.assign(w.begin(), w.end());
+  get_int_as(s, "fault_after", 1, 10000, &c->fault_after);
+  get_int_as(s, "stuck_after", 2, 1000000, &c->stuck_after);
+  read_sim(s.sub("sim"), &c->sim);
+  s.finish();
+}
+
+void read_loop(TomlSection s, LoopConfig* c) {
+  s.get_double("rate_hz", 1, 1000, &c->rate_hz);
+  get_int_as(s, "priority", 0, 99, &c->priority);
+  get_int_as(s, "cpu", -1, 1023, &c->cpu);
+  s.finish();
+}
+
+void read_filter(TomlSection s, FilterParams* f) {
+  std::string mode = f->mode == FilterMode::paper ? "paper" : "complementary";
+  if (s.get_string("mode", &mode, {"paper", "complementary"}))
+    f->mode = mode == "paper" ? FilterMode::paper : FilterMode::complementary;
+  std::string integ = f->integration == Integration::rectangle ? "rectangle" : "trapezoid";
+  if (s.get_string("integration", &integ, {"rectangle", "trapezoid"}))
+    f->integration = integ == "rectangle" ? Integration::rectangle : Integration::trapezoid;
+  double k = 0.0;
+  const bool has_k = s.get_double("k", 1e-9, 1.0 - 1e-9, &k);
+  const bool has_tau = s.get_double("tau_s", 1e-3, 1e4, &f->tau_s);
+  if (has_k && has_tau)
+    s.error(s.node("k"), "k", "give either k or tau_s, not both");
+  if (has_k) f->k = k;
+  s.get_double("accel_reject_g", 0.0, 16.0, &f->accel_reject_g);
+  s.get_double("dt_max_s", 1e-4, 10.0, &f->dt_max_s);
+  s.get_bool("rest_bias", &f->rest_bias);
+  s.get_double("rest_gyro_dps", 0.0, 100.0, &f->rest_gyro_dps);
+  s.get_double("rest_accel_g", 0.0, 1.0, &f->rest_accel_g);
+  s.get_double("rest_time_s", 0.0, 60.0, &f->rest_time_s);
+  s.get_double("bias_tau_s", 0.01, 1e4, &f->bias_tau_s);
+  s.get_double("bias_max_dps", 0.0, 100.0, &f->bias_max_dps);
+  s.finish();
+}
+
+void read_tempcal(TomlSection s, TempcalConfig* c) {
+  if (s.get_string("file", &c->file) && !c->file.empty() && c->file[0] != '/' &&
+      c->file.find("..") != std::string::npos)
+    s.error(s.node("file"), "file", "relative paths may not contain \"..\"");
+  s.finish();
+}
+
+void read_can(TomlSection s, CanConfig* c) {
+  s.get_bool("enabled", &c->enabled);
+  if (s.get_string("interface", &c->interface) &&
+      (c->interface.empty() || c->interface.size() >= 16 ||
+       c->interface.find('/') != std::string::npos))
+    s.error(s.node("interface"), "interface", "must be a network interface name (1-15 chars)");
+  // Three messages from base_id: the last must stay within 11 bits.
+  get_int_as(s, "base_id", 0, 0x7FF - 2, &c->base_id);
+  s.get_double("attitude_rate_hz", 0, 1000, &c->attitude_rate_hz);
+  s.get_double("rates_rate_hz", 0, 1000, &c->rates_rate_hz);
+  s.get_double("accel_temp_rate_hz", 0, 1000, &c->accel_temp_rate_hz);
+  s.finish();
+}
+
+void read_socket(TomlSection s, SocketConfig* c) {
+  s.get_bool("enabled", &c->enabled);
+  if (s.get_string("path", &c->path)) {
+    // sun_path holds 108 bytes including the terminator.
+    if (c->path.empty() || c->path.size() > 107)
+      s.error(s.node("path"), "path", "must be 1 to 107 characters");
+  }
+  get_int_as(s, "mode", 0, 0777, &c->mode);
+  get_int_as(s, "max_clients", 1, 1024, &c->max_clients);
+  get_int_as(s, "send_buffer_bytes", 4096, 16 * 1024 * 1024, &c->send_buffer_bytes);
+  s.finish();
+}
+
+std::optional<Config> parse_impl(std::string_view text, const std::string& source,
+                                 std::vector<ConfigError>* errors,
+                                 std::vector<std::string>* known) {
+  TomlErrors errs(source);
+  Config cfg;
+  cfg.source = source;
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream m;
+    m << source << ":" << e.source().begin.line << ": " << e.description();
+    if (errors) errors->push_back({m.str()});
+    return std::nullopt;
+  }
+  TomlSection top(&root, "", &errs, known);
+  read_sensor(top.sub("sensor"), &cfg.sensor);
+  read_loop(top.sub("loop"), &cfg.loop);
+  read_filter(top.sub("filter"), &cfg.filter);
+  read_tempcal(top.sub("tempcal"), &cfg.tempcal);
+  read_can(top.sub("can"), &cfg.can);
+  read_socket(top.sub("socket"), &cfg.socket);
+  top.finish();
+  if (!errs.messages().empty()) {
+    if (errors)
+      for (const auto& m : errs.messages()) errors->push_back({m});
+    return std::nullopt;
+  }
+  return cfg;
+}
+
+}  // namespace
+
+std::optional<Config> parse_config(std::string_view toml_text, const std::string& source,
+                                   std::vector<ConfigError>* errors) {
+  return parse_impl(toml_text, source, errors, nullptr);
+}
+
+std::optional<Config> load_config(const std::string& path, std::vector<ConfigError>* errors) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    if (errors) errors->push_back({path + ": cannot open: " + std::strerror(errno)});
+    return std::nullopt;
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_config(ss.str(), path, errors);
+}
+
+PipelineParams pipeline_params(const Config& cfg, const Tempcal& tempcal, bool tempcal_invalid) {
+  PipelineParams p;
+  p.mounting = cfg.sensor.mounting;
+  p.accel_sign = cfg.sensor.accel_sign;
+  p.gyro_sign = cfg.sensor.gyro_sign;
+  p.tempcal = tempcal;
+  p.tempcal_invalid = tempcal_invalid;
+  p.filter = cfg.filter;
+  return p;
+}
+
+std::vector<std::string> config_keys() {
+  std::vector<std::string> keys;
+  parse_impl("", "", nullptr, &keys);
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  return keys;
+}
+
+}  // namespace att

@@ -1,0 +1,167 @@
+#include "tempcal_file.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "toml_reader.hpp"
+
+namespace att {
+namespace {
+
+void read_axis(TomlSection s, std::optional<AxisTempcal>* out) {
+  const toml::node* pn = s.node("poly");
+  AxisTempcal a;
+  const bool has_min = s.get_double("t_min", -60.0, 150.0, &a.t_min_c);
+  const bool has_max = s.get_double("t_max", -60.0, 150.0, &a.t_max_c);
+  s.finish();
+  if (!pn) {
+    if (has_min || has_max) s.error(nullptr, "poly", "missing (t_min/t_max given without poly)");
+    return;
+  }
+  const auto* arr = pn->as_array();
+  if (!arr || arr->empty() || arr->size() > 4) {
+    s.error(pn, "poly", "expected an array of 1 to 4 numbers (c0..c3)");
+    return;
+  }
+  for (const auto& e : *arr) {
+    const auto v = e.value<double>();
+    if (!v || !std::isfinite(*v)) {
+      s.error(&e, "poly", "coefficients must be finite numbers");
+      return;
+    }
+    a.poly.push_back(*v);
+  }
+  if (!has_min || !has_max) {
+    s.error(pn, has_min ? "t_max" : "t_min", "missing: the calibrated range is required");
+    return;
+  }
+  if (!(a.t_min_c <= a.t_max_c)) {
+    s.error(pn, "t_min", "must not exceed t_max");
+    return;
+  }
+  *out = a;
+}
+
+}  // namespace
+
+std::optional<Tempcal> parse_tempcal(std::string_view text, const std::string& source,
+                                     std::string* error) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    if (error) {
+      std::ostringstream m;
+      m << source << ":" << e.source().begin.line << ": " << e.description();
+      *error = m.str();
+    }
+    return std::nullopt;
+  }
+  TomlErrors errs(source);
+  TomlSection top(&root, "", &errs, nullptr);
+  TomlSection gyro = top.sub("gyro");
+  Tempcal cal;
+  static constexpr const char* kAxes[] = {"x", "y", "z"};
+  for (std::size_t i = 0; i < 3; ++i) read_axis(gyro.sub(kAxes[i]), &cal.gyro[i]);
+  gyro.finish();
+  top.finish();
+  if (!errs.messages().empty()) {
+    if (error) {
+      error->clear();
+      for (const auto& m : errs.messages()) *error += (error->empty() ? "" : "\n") + m;
+    }
+    return std::nullopt;
+  }
+  return cal;
+}
+
+std::optional<Tempcal> load_tempcal(const std::string& path, std::string* error) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    if (error) *error = path + ": cannot open: " + std::strerror(errno);
+    return std::nullopt;
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_tempcal(ss.str(), path, error);
+}
+
+std::string format_tempcal(const Tempcal& cal, const std::string& comment) {
+  std::ostringstream o;
+  o << std::setprecision(10);
+  if (!comment.empty()) {
+    std::istringstream lines(comment);
+    for (std::string l; std::getline(lines, l);) o << "# " << l << "\n";
+  }
+  static constexpr const char* kAxes[] = {"x", "y", "z"};
+  for (std::size_t i = 0; i < 3; ++i) {
+    if (!cal.gyro[i]) continue;
+    const auto& a = *cal.gyro[i];
+    o << "\n[gyro." << kAxes[i] << "]\npoly = [";
+    for (std::size_t j = 0; j < a.poly.size(); ++j) o << (j ? ", " : "") << a.poly[j];
+    o << "]   # c0, c1, ... in deg/s, T in degC\n";
+    o << "t_min = " << std::fixed << std::setprecision(3) << a.t_min_c << "\n";
+    o << "t_max = " << a.t_max_c << "\n" << std::defaultfloat << std::setprecision(10);
+  }
+  return o.str();
+}
+
+bool write_file_atomic(const std::string& path, const std::string& content, std::string* error) {
+  auto fail = [&](const std::string& what) {
+    if (error) *error = what + ": " + std::strerror(errno);
+    return false;
+  };
+  const auto slash = path.rfind('/');
+  const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+  std::string tmp = path + ".tmp.XXXXXX";
+  const int fd = mkstemp(tmp.data());
+  if (fd < 0) return fail("cannot create a temporary file beside " + path);
+  const char* p = content.data();
+  std::size_t left = content.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int e = errno;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      errno = e;
+      return fail("write " + tmp);
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  if (::fchmod(fd, 0644) != 0 || ::fsync(fd) != 0) {
+    const int e = errno;
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    errno = e;
+    return fail("fsync " + tmp);
+  }
+  if (::close(fd) != 0) {
+    ::unlink(tmp.c_str());
+    return fail("close " + tmp);
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    errno = e;
+    return fail("rename " + tmp + " to " + path);
+  }
+  // Make the rename itself durable.
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+  return true;
+}
+
+}  // namespace att

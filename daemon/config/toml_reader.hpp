@@ -1,0 +1,57 @@
+#pragma once
+// Strict reading of one TOML table: every key read is recorded, type and range are
+// checked, and what was not read is reported as unknown. Errors carry file:line: key.
+#include <functional>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <toml++/toml.h>
+
+namespace att {
+
+class TomlErrors {
+ public:
+  explicit TomlErrors(std::string source) : source_(std::move(source)) {}
+  void add(const toml::node* where, const std::string& key, const std::string& what);
+  const std::vector<std::string>& messages() const { return messages_; }
+  const std::string& source() const { return source_; }
+
+ private:
+  std::string source_;
+  std::vector<std::string> messages_;
+};
+
+class TomlSection {
+ public:
+  // `table` may be null (section absent): every get() keeps its default then.
+  TomlSection(const toml::table* table, std::string prefix, TomlErrors* errors,
+              std::vector<std::string>* known_keys);
+
+  // Each returns true when the key was present and valid (out left unchanged otherwise).
+  bool get_string(const std::string& key, std::string* out,
+                  const std::vector<std::string>& allowed = {});
+  bool get_bool(const std::string& key, bool* out);
+  bool get_int(const std::string& key, long long lo, long long hi, long long* out);
+  bool get_double(const std::string& key, double lo, double hi, double* out);
+  bool get_int_list(const std::string& key, long long lo, long long hi, std::vector<long long>* out);
+  // Raw access for keys of several shapes; the key is marked known.
+  const toml::node* node(const std::string& key);
+  TomlSection sub(const std::string& key);
+  // Report every key of the table that no get() asked for.
+  void finish();
+  void error(const toml::node* where, const std::string& key, const std::string& what) {
+    errors_->add(where, prefix_ + key, what);
+  }
+
+ private:
+  const toml::node* lookup(const std::string& key);
+  const toml::table* table_;
+  std::string prefix_;
+  TomlErrors* errors_;
+  std::vector<std::string>* known_;
+  std::set<std::string> used_;
+};
+
+}  // namespace att

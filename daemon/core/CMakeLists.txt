@@ -1,0 +1,9 @@
+add_library(att_core STATIC
+  src/sensor_model.cpp
+  src/mounting.cpp
+  src/tempcal.cpp
+  src/filter.cpp
+  src/pipeline.cpp)
+target_include_directories(att_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(att_core PUBLIC Eigen3::Eigen PRIVATE att_warnings)
+set_target_properties(att_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,58 @@
+#pragma once
+// The whole estimation chain, wired in one place: chip-frame sample -> temperature
+// compensation (chip axes) -> mounting rotation -> filter. attituded and
+// `attitudectl replay` both run exactly this.
+#include <cstdint>
+
+#include "attitude/filter.hpp"
+#include "attitude/flags.hpp"
+#include "attitude/mounting.hpp"
+#include "attitude/tempcal.hpp"
+
+namespace att {
+
+struct PipelineParams {
+  Mounting mounting;
+  // Per-axis signs on the chip readings, for boards whose axes or accel sign convention
+  // differ from the datasheet's; applied after compensation, before the mounting.
+  Vec3 accel_sign = Vec3::Ones();
+  Vec3 gyro_sign = Vec3::Ones();
+  Tempcal tempcal;               // empty: no compensation (kFlagNoTempcal)
+  bool tempcal_invalid = false;  // a tempcal file was configured but failed to load
+  FilterParams filter;
+};
+
+struct PipelineCounters {
+  std::uint64_t accepted = 0;
+  std::uint64_t rejected_non_finite = 0;
+  std::uint64_t rejected_dt = 0;
+  std::uint64_t accel_rejected = 0;  // steps where the accel correction was skipped
+  std::uint64_t temp_clamped = 0;    // steps with T outside the tempcal range
+};
+
+struct PipelineOutput {
+  FilterOutput att;         // attitude and body rate
+  Vec3 accel_body_g;        // accel after mounting
+  Vec3 gyro_chip_comp_dps;  // after temperature compensation, chip frame
+  double temp_c = 0.0;
+  double t_s = 0.0;
+  std::uint32_t flags = 0;  // all att::Flag bits for this step
+  bool accepted = false;
+};
+
+class Pipeline {
+ public:
+  explicit Pipeline(const PipelineParams& params);
+  // Swap compensation and filter settings; attitude state is kept.
+  void reload(const PipelineParams& params);
+  PipelineOutput step(const ImuSample& chip);
+  const PipelineCounters& counters() const { return counters_; }
+  const PipelineParams& params() const { return params_; }
+
+ private:
+  PipelineParams params_;
+  Filter filter_;
+  PipelineCounters counters_;
+};
+
+}  // namespace att
