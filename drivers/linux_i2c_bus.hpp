@@ -1,0 +1,56 @@
+#pragma once
+// Bus over a Linux i2c-dev character device (/dev/i2c-N). The only file in the
+// project that calls ioctl() on an I2C adapter.
+//
+// At open: open(O_RDWR), ioctl(I2C_SLAVE, address), ioctl(I2C_FUNCS). Reads use the
+// SMBus "I2C block" read (libi2c i2c_smbus_read_i2c_block_data, up to 32 bytes) when
+// the adapter has I2C_FUNC_SMBUS_READ_I2C_BLOCK, else a plain-I2C I2C_RDWR transfer
+// with a repeated start (write the register, read len bytes). Writes use SMBus
+// write-byte-data, else I2C_RDWR. An adapter with neither is refused at open.
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "bus.hpp"
+
+namespace att {
+
+struct LinuxI2cParams {
+  std::string device = "/dev/i2c-1";
+  std::uint16_t address = 0x68;  // 7-bit
+  // Use I2C_RDWR even when the adapter offers SMBus block reads (diagnostics, tests).
+  bool force_rdwr = false;
+};
+
+class LinuxI2cBus final : public Bus {
+ public:
+  // Open the adapter and select the device. On failure returns null and sets *error
+  // ("open /dev/i2c-9: No such file or directory").
+  static std::unique_ptr<LinuxI2cBus> open(const LinuxI2cParams& params, std::string* error);
+  ~LinuxI2cBus() override;
+  LinuxI2cBus(const LinuxI2cBus&) = delete;
+  LinuxI2cBus& operator=(const LinuxI2cBus&) = delete;
+
+  BusError read_block(std::uint8_t reg, std::uint8_t* buf, std::size_t len) override;
+  BusError write_reg(std::uint8_t reg, std::uint8_t value) override;
+  const char* describe() const override { return describe_.c_str(); }
+
+  unsigned long funcs() const { return funcs_; }  // I2C_FUNCS bit mask of the adapter
+  bool uses_smbus_block_read() const { return smbus_block_read_; }
+  bool uses_smbus_write() const { return smbus_write_; }
+
+ private:
+  LinuxI2cBus(int fd, const LinuxI2cParams& params, unsigned long funcs);
+  BusError fail(BusError::Op op, std::uint8_t reg, std::size_t len, std::uint8_t value,
+                int errno_value, const char* detail) const;
+
+  int fd_;
+  std::string device_;
+  std::string describe_;
+  std::uint16_t address_;
+  unsigned long funcs_;
+  bool smbus_block_read_;
+  bool smbus_write_;
+};
+
+}  // namespace att

@@ -1,0 +1,165 @@
+#pragma once
+// MPU-6050 driver: configuration table with read-back verification, one 14-byte burst
+// per sample, counted errors and a self-recovering re-initialisation state machine.
+//
+// Threading and timing: everything runs in the caller's thread (the real-time loop).
+// init() is the blocking start-up path and sleeps through the datasheet's reset waits
+// (2 x 100 ms) on the injected Clock. After start-up, read() never sleeps: when the
+// chip has to be re-initialised (N failed reads, or a configuration register found
+// changed), read() advances a small state machine by at most one step per call
+//   reset_pending --(write DEVICE_RESET)--> reset_wait --(100 ms)--> SIGNAL_PATH_RESET
+//   --> signal_path_wait --(100 ms)--> configure (WHO_AM_I, table writes) --> verify
+//   --> running
+// and returns at once with status reinitialising. The longest step (configure or
+// verify, ~10 single-register transfers) takes about 1-2 ms at 400 kHz. A failed step
+// goes back to reset_pending and waits a back-off (10 ms, doubling up to 1 s) on the
+// injected clock before the next attempt.
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "attitude/flags.hpp"
+#include "attitude/sensor_model.hpp"
+#include "attitude/types.hpp"
+#include "bus.hpp"
+#include "clock.hpp"
+#include "mpu6050_registers.hpp"
+
+namespace att {
+
+struct Mpu6050Config {
+  std::string device_name = "mpu6050";  // first word of every message
+  GyroRange gyro_range = GyroRange::dps2000;
+  AccelRange accel_range = AccelRange::g8;
+  int dlpf_hz = 44;                     // accel bandwidth: 260/184/94/44/21/10/5 Hz
+  int sample_rate_div = 0;              // SMPLRT_DIV 0..255: rate = 1 kHz / (1 + div)
+                                        // (8 kHz base when dlpf_hz = 260)
+  std::vector<std::uint8_t> whoami = {mpu6050::kWhoAmIDefault};  // accepted WHO_AM_I
+  int fault_after = 5;                  // consecutive failed reads before sensor_fault
+  int stuck_after = 50;                 // identical 14-byte bursts in a row for stuck_data
+  double reset_wait_s = 0.1;            // after DEVICE_RESET, s (datasheet: 100 ms)
+  double signal_path_reset_wait_s = 0.1;  // after SIGNAL_PATH_RESET, s
+  double backoff_initial_s = 0.01;      // first wait after a failed re-init attempt, s
+  double backoff_max_s = 1.0;           // the wait doubles up to this, s
+};
+
+// One entry of the configuration table: the whole register is written and verified.
+struct Mpu6050ConfigEntry {
+  mpu6050::Register reg;
+  std::uint8_t value;
+};
+
+// Never reset by the driver (libcanard style); the daemon reports them in STATS.
+struct Mpu6050Counters {
+  std::uint64_t reads = 0;               // burst reads attempted
+  std::uint64_t samples = 0;             // samples delivered (status ok)
+  std::uint64_t read_errors = 0;         // failed burst reads
+  std::uint64_t i2c_errors = 0;          // every failed transfer (burst, check, init)
+  std::uint64_t consecutive_errors = 0;  // current run of failed burst reads
+  std::uint64_t faults = 0;              // times sensor_fault was raised
+  std::uint64_t reinits = 0;             // re-initialisation attempts (DEVICE_RESET tries)
+  std::uint64_t recoveries = 0;          // re-initialisations that reached running
+  std::uint64_t config_checks = 0;       // round-robin register checks done
+  std::uint64_t config_mismatches = 0;   // checks that found a register changed
+  std::uint64_t verify_failures = 0;     // init read-backs with a mismatch
+  std::uint64_t whoami_mismatches = 0;   // WHO_AM_I not in the accepted list
+  std::uint64_t stuck_events = 0;        // times stuck_data was raised
+  std::uint64_t saturated_samples = 0;   // samples with an axis at full scale
+};
+
+enum class ReadStatus : std::uint8_t {
+  ok,              // sample and raw are valid
+  bus_error,       // the burst failed (counted); sensor_fault once fault_after in a row
+  reinitialising,  // re-init in progress (sensor_fault set); no sample
+  stopped,         // init() has not succeeded; no bus traffic
+};
+std::string_view read_status_name(ReadStatus s);
+
+struct Mpu6050Reading {
+  ReadStatus status = ReadStatus::stopped;
+  ImuSample sample;         // chip frame, t_s from the clock right after the transfer
+  RawSample raw;            // counts as read
+  std::uint32_t flags = 0;  // kFlagSensorFault | kFlagStuckData | kFlagSaturated
+};
+
+class Mpu6050 {
+ public:
+  enum class State : std::uint8_t {
+    stopped,
+    reset_pending,     // waiting for the back-off to pass, then DEVICE_RESET
+    reset_wait,        // DEVICE_RESET issued, waiting reset_wait_s
+    signal_path_wait,  // SIGNAL_PATH_RESET issued, waiting signal_path_reset_wait_s
+    configure,         // next: WHO_AM_I check, wake, table writes
+    verify,            // next: read the table back
+    running,
+  };
+
+  // bus and clock must outlive the driver.
+  Mpu6050(Bus& bus, Clock& clock, Mpu6050Config config);
+
+  // Blocking start-up: reset, WHO_AM_I, configure, verify. Sleeps ~200 ms on the clock.
+  // False on any failure, with last_error() naming what failed; the driver stays stopped
+  // and read() delivers no samples until a later init() succeeds.
+  bool init();
+
+  // One sample. Never sleeps; see the header comment for re-initialisation.
+  Mpu6050Reading read();
+
+  const Mpu6050Counters& counters() const { return counters_; }
+  std::uint32_t flags() const { return flags_; }
+  State state() const { return state_; }
+  // Last error text (init failure, bus error, mismatch); empty when none yet.
+  std::string_view last_error() const { return std::string_view(last_error_); }
+  const Mpu6050Config& config() const { return config_; }
+  std::span<const Mpu6050ConfigEntry> config_table() const {
+    return {table_.data(), table_size_};
+  }
+  SensorScale scale() const { return {config_.accel_range, config_.gyro_range}; }
+  double sample_rate_hz() const;  // output data rate the chip is configured for, Hz
+
+ private:
+  enum class Step : std::uint8_t { done, wait, failed };
+
+  bool build_table();
+  void enter_reinit(double now_s);
+  Step step(double now_s);
+  Step step_reset(double now_s);
+  Step step_signal_path_reset(double now_s);
+  Step step_configure();
+  Step step_verify();
+  void step_failed(double now_s);
+  void enter_running();
+  void check_one_register(double now_s, Mpu6050Reading* out);
+  void track_stuck(const std::array<std::uint8_t, mpu6050::kBurstBytes>& bytes);
+  void set_error(const char* fmt, ...) __attribute__((format(printf, 2, 3)));
+  void set_bus_error(const BusError& e);
+  BusError count(const BusError& e);
+
+  Bus& bus_;
+  Clock& clock_;
+  Mpu6050Config config_;
+  std::array<Mpu6050ConfigEntry, 12> table_{};
+  std::size_t table_size_ = 0;
+
+  State state_ = State::stopped;
+  bool blocking_ = false;      // inside init(): failures stop instead of backing off
+  double deadline_s_ = 0.0;    // end of the current wait (reset_wait, signal_path_wait)
+  double next_attempt_s_ = 0.0;
+  double backoff_s_ = 0.0;
+  std::size_t check_index_ = 0;
+
+  bool have_prev_ = false;
+  std::array<std::uint8_t, mpu6050::kBurstBytes> prev_bytes_{};
+  std::uint64_t identical_run_ = 0;
+
+  std::uint32_t flags_ = 0;
+  Mpu6050Counters counters_;
+  char last_error_[512] = {};
+};
+
+std::string_view state_name(Mpu6050::State s);
+
+}  // namespace att

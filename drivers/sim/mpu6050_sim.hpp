@@ -1,0 +1,140 @@
+#pragma once
+// Register-level MPU-6050 behind the Bus interface, for tests and `sensor.driver = "sim"`.
+//
+// Register file: 128 bytes with the power-on defaults (all 0 except PWR_MGMT_1 = 0x40,
+// SLEEP, and WHO_AM_I = 0x68). Like the chip:
+//  - burst reads auto-increment from the start register;
+//  - PWR_MGMT_1.DEVICE_RESET puts every register back to its default (bit self-clears);
+//  - SIGNAL_PATH_RESET and USER_CTRL.SIG_COND_RESET clear the data registers; the
+//    reset bits read back 0;
+//  - the data registers (ACCEL_XOUT_H..GYRO_ZOUT_L) are refreshed from the scenario at
+//    the clock time of each read that covers them, except while SLEEP is set (then they
+//    keep their value, 0 after a reset);
+//  - counts = value * LSB/unit for the FS_SEL / AFS_SEL in GYRO_CONFIG / ACCEL_CONFIG
+//    at that moment, rounded and clipped to int16; temperature raw = (T - 36.53) * 340.
+//  - writes to read-only registers are ignored.
+// Faults (see Faults) are injected per transfer at the clock time the transfer starts.
+#include <array>
+#include <cerrno>
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "../bus.hpp"
+#include "../clock.hpp"
+#include "../mpu6050_registers.hpp"
+#include "scenario.hpp"
+
+namespace att::sim {
+
+struct TimeWindow {
+  double from_s = 0.0;  // inclusive, clock time, s
+  double to_s = 0.0;    // exclusive
+  bool contains(double t_s) const { return t_s >= from_s && t_s < to_s; }
+};
+
+struct BlockFault {
+  double at_s = 0.0;        // the first transfer at or after this time ...
+  double duration_s = 0.0;  // ... blocks this long (Clock::sleep_s), then completes
+};
+
+struct Faults {
+  double error_probability = 0.0;       // each transfer fails with this probability
+  std::uint64_t error_every_k = 0;      // every k-th transfer fails (0: off)
+  std::vector<TimeWindow> error_windows;  // every transfer in a window fails
+  int error_errno = EREMOTEIO;          // errno of those failures (NACK on most adapters)
+  std::vector<TimeWindow> absent_windows;  // device gone: every transfer fails, ENXIO
+  std::vector<TimeWindow> stuck_windows;   // data registers frozen (not refreshed)
+  std::vector<double> reset_at_s;       // chip reset (registers to defaults, asleep) at
+                                        // the first transfer at or after each time
+  std::vector<BlockFault> blocks;
+  std::vector<std::uint8_t> ignore_writes_to;  // writes ACKed but not stored
+};
+
+struct SimParams {
+  std::uint8_t whoami = mpu6050::kWhoAmIDefault;  // WHO_AM_I the chip answers with
+  std::uint16_t address = mpu6050::kI2cAddressLow;
+  bool log_transfers = false;  // keep every transfer in log() (tests; grows without bound)
+};
+
+// What the simulator did and injected; never reset.
+struct SimCounters {
+  std::uint64_t transfers = 0;          // every read_block / write_reg call
+  std::uint64_t reads = 0;
+  std::uint64_t writes = 0;
+  std::uint64_t data_reads = 0;         // reads covering the data registers, successful
+  std::uint64_t data_updates = 0;       // of those, reads that refreshed the data
+  std::uint64_t injected_errors = 0;    // probability, every-k and window failures
+  std::uint64_t absent_errors = 0;      // ENXIO while absent
+  std::uint64_t resets_injected = 0;    // reset_at_s events applied
+  std::uint64_t device_resets = 0;      // DEVICE_RESET writes seen
+  std::uint64_t signal_path_resets = 0;
+  std::uint64_t stuck_reads = 0;        // data reads answered with frozen data
+  std::uint64_t blocked_transfers = 0;
+  std::uint64_t ignored_writes = 0;     // writes dropped by ignore_writes_to or read-only
+};
+
+struct Transfer {
+  double t_s = 0.0;       // clock time the transfer started, s
+  bool write = false;
+  std::uint8_t reg = 0;
+  std::uint8_t value = 0;  // write: the byte; read: the first byte returned
+  std::uint16_t len = 0;   // read length (1 for a write)
+  int errno_value = 0;     // 0 when it succeeded
+};
+
+class Mpu6050Sim final : public Bus {
+ public:
+  Mpu6050Sim(Clock& clock, Scenario scenario, SimParams params = {});
+
+  BusError read_block(std::uint8_t reg, std::uint8_t* buf, std::size_t len) override;
+  BusError write_reg(std::uint8_t reg, std::uint8_t value) override;
+  const char* describe() const override { return describe_.c_str(); }
+
+  Faults& faults() { return faults_; }
+  Scenario& scenario() { return scenario_; }
+  const SimCounters& counters() const { return counters_; }
+  const std::vector<Transfer>& log() const { return log_; }
+  void clear_log() { log_.clear(); }
+
+  // Power-on reset now: registers to defaults (what a brown-out does).
+  void power_on_reset();
+  std::uint8_t peek(std::uint8_t reg) const { return regs_[reg & 0x7F]; }
+  // The chip-frame sample (units, with noise) behind the last data refresh.
+  const ImuSample& last_sample() const { return last_sample_; }
+
+ private:
+  double begin_transfer();
+  int injected_errno(double t_s);
+  void refresh_data(double t_s);
+  void clear_data();
+  BusError fail(BusError::Op op, std::uint8_t reg, std::size_t len, std::uint8_t value,
+                int err, const char* detail);
+  void record(double t_s, bool write, std::uint8_t reg, std::uint8_t value, std::size_t len,
+              int err);
+
+  Clock& clock_;
+  Scenario scenario_;
+  SimParams params_;
+  std::string describe_;
+  Faults faults_;
+  SimCounters counters_;
+  std::vector<Transfer> log_;
+  std::array<std::uint8_t, mpu6050::kRegisterCount> regs_{};
+  std::vector<bool> resets_done_;
+  std::vector<bool> blocks_done_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+  bool have_last_data_t_ = false;
+  double last_data_t_s_ = 0.0;
+  ImuSample last_sample_;
+};
+
+// Datasheet sensitivities, used by the simulator (kept apart from att_core's tables so
+// tests of one against the other can fail): LSB/g for AFS_SEL 0..3, LSB/(deg/s) for FS_SEL.
+inline constexpr double kSimAccelLsbPerG[4] = {16384.0, 8192.0, 4096.0, 2048.0};
+inline constexpr double kSimGyroLsbPerDps[4] = {131.0, 65.5, 32.8, 16.4};
+
+}  // namespace att::sim

@@ -1,0 +1,88 @@
+#pragma once
+// What the simulated MPU-6050 senses: a motion profile of the BODY, the mounting that
+// puts the chip on the body, a temperature profile, a temperature-dependent gyro bias
+// and white noise. Or, instead of all that, a chip-frame sample source (replay).
+//
+// Frames: earth NED; body FRD (x forward, y right, z down); chip = the MPU-6050's own
+// axes as printed on the package. att::Mounting gives v_body = R * v_chip, so the chip
+// senses v_chip = R^T * v_body. With the default mounting "roll180" (board flat, chip
+// X forward, chip Z up) a level body reads +1 g on chip Z, and the daemon's roll/pitch
+// (mounting applied, then the tilt from accel) equal the scenario's roll/pitch.
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "attitude/mounting.hpp"
+#include "attitude/types.hpp"
+
+namespace att::sim {
+
+struct MotionState {
+  Eigen::Quaterniond q_nb = Eigen::Quaterniond::Identity();  // body -> NED
+  Vec3 rate_body_dps = Vec3::Zero();  // body angular rate, deg/s, body axes
+  Vec3 accel_ned_g = Vec3::Zero();    // kinematic acceleration in NED, g (0 at rest)
+};
+
+// Generic hook: the body's motion at time t_s (s, the clock time of the burst read).
+using MotionFn = std::function<MotionState(double t_s)>;
+
+// ZYX Euler angles (deg) to a body->NED quaternion: q = Rz(yaw) * Ry(pitch) * Rx(roll).
+Eigen::Quaterniond quat_from_euler_deg(double roll_deg, double pitch_deg, double yaw_deg);
+
+// At rest at a fixed roll/pitch (deg), yaw 0.
+MotionFn static_attitude(double roll_deg, double pitch_deg);
+
+// Slow scripted tilt, yaw 0: roll = A sin(2 pi t / T), pitch = A sin(pi t / T) (half
+// the frequency, so the two axes do not move in lockstep). Rates from the Euler
+// kinematics: p = roll', q = pitch' cos(roll), r = -pitch' sin(roll).
+MotionFn tilt_sine(double amplitude_deg, double period_s);
+
+// Linear ramp from start_c at rate_c_per_s (degC/s) until end_c, then held.
+struct TempProfile {
+  double start_c = 25.0;
+  double rate_c_per_s = 0.0;
+  double end_c = 25.0;
+  double at(double t_s) const;
+};
+
+// Gyro bias line of one chip axis: bias = slope * T + offset, in millideg/s.
+struct BiasLine {
+  double slope_mdps_per_c = 0.0;
+  double offset_mdps = 0.0;
+  double at_dps(double temp_c) const { return 1e-3 * (slope_mdps_per_c * temp_c + offset_mdps); }
+};
+
+// The seed paper's lines, m deg/s: X = -162/55 T + 9742/55, Y = 1904/60 T - 29864/60, Z = 0.
+std::array<BiasLine, 3> seed_bias_lines();
+
+// Chip-frame source in units (accel g, gyro deg/s, temp degC), sampled at t_s.
+using ChipSampleFn = std::function<ImuSample(double t_s)>;
+
+// Plays samples (chip frame, their own t_s) against the clock: the first call maps to
+// samples[0].t_s; later calls return the last sample with t <= that time; the last
+// sample is held at the end. Empty: a level chip at rest (+1 g on Z, 25 degC).
+ChipSampleFn replay_source(std::vector<ImuSample> samples);
+
+struct Scenario {
+  MotionFn motion = static_attitude(0.0, 0.0);
+  Mounting mounting;                     // chip -> body; default roll180
+  TempProfile temp;
+  std::array<BiasLine, 3> gyro_bias = seed_bias_lines();  // chip axes
+  double gyro_noise_dps_rthz = 0.005;    // white noise density, deg/s/sqrt(Hz)
+  double accel_noise_g_rthz = 0.0004;    // g/sqrt(Hz)
+  // Noise bandwidth: sigma = density * sqrt(rate). 0: rate = 1 / (interval between the
+  // last two data reads), or the chip's configured output rate on the first read.
+  double output_rate_hz = 0.0;
+  std::uint64_t seed = 1;                // noise RNG seed
+  // When set, replaces motion, temperature, bias and noise (replay of a recording).
+  ChipSampleFn chip_source;
+};
+
+// The chip-frame sample the scenario gives at t_s, without noise (also the source of
+// truth for tests). Uses chip_source when set.
+ImuSample ideal_chip_sample(const Scenario& scenario, double t_s);
+
+}  // namespace att::sim
