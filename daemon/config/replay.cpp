@@ -1,0 +1,58 @@
+#include "replay.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "csv.hpp"
+#include "tempcal_file.hpp"
+
+namespace att {
+
+bool replay_csv(std::FILE* in, const std::string& in_name, const PipelineParams& params,
+                std::string* out, ReplayStats* stats, std::string* error) {
+  RawCsvReader reader(in, in_name);
+  Pipeline pipeline(params);
+  *out += kAttCsvHeader;
+  *out += '\n';
+  ImuSample s;
+  char line[256];
+  constexpr double kDeg = 180.0 / M_PI;
+  while (reader.next(&s)) {
+    ++stats->rows;
+    const PipelineOutput o = pipeline.step(s);
+    if (!o.accepted) continue;
+    ++stats->accepted;
+    double acc_roll = 0.0, acc_pitch = 0.0;
+    accel_tilt_rad(o.accel_body_g, &acc_roll, &acc_pitch);
+    const int n = std::snprintf(line, sizeof line, "%.6f,%.4f,%.4f,%.4f,%u,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+                                o.t_s, o.att.roll_deg, o.att.pitch_deg, o.att.yaw_deg, o.flags,
+                                acc_roll * kDeg, acc_pitch * kDeg, o.att.rate_dps.x(),
+                                o.att.rate_dps.y(), o.att.rate_dps.z());
+    out->append(line, static_cast<std::size_t>(n));
+  }
+  stats->counters = pipeline.counters();
+  if (!reader.error().empty()) {
+    *error = reader.error();
+    return false;
+  }
+  return true;
+}
+
+std::string resolve_config_path(const std::string& config_source, const std::string& path) {
+  if (path.empty() || path[0] == '/') return path;
+  const auto slash = config_source.rfind('/');
+  if (slash == std::string::npos) return path;
+  return config_source.substr(0, slash + 1) + path;
+}
+
+bool load_configured_tempcal(const Config& cfg, Tempcal* cal, std::string* error) {
+  *cal = Tempcal{};
+  if (cfg.tempcal.file.empty()) return true;
+  const std::string path = resolve_config_path(cfg.source, cfg.tempcal.file);
+  auto loaded = load_tempcal(path, error);
+  if (!loaded) return false;
+  *cal = *loaded;
+  return true;
+}
+
+}  // namespace att

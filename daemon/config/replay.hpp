@@ -1,0 +1,35 @@
+#pragma once
+// Offline replay: a raw CSV recording through exactly the daemon's Pipeline.
+#include <cstdio>
+#include <string>
+
+#include "attitude/pipeline.hpp"
+#include "config.hpp"
+
+namespace att {
+
+struct ReplayStats {
+  std::size_t rows = 0;      // data rows read
+  std::size_t accepted = 0;  // rows written
+  PipelineCounters counters;
+};
+
+// Output header; the columns after `flags` may grow, the first five never change.
+inline constexpr const char* kAttCsvHeader =
+    "t_s,roll_deg,pitch_deg,yaw_deg,flags,acc_roll_deg,acc_pitch_deg,rate_x_dps,rate_y_dps,"
+    "rate_z_dps";
+
+// Reads `in` (named `in_name` in errors), appends one CSV row per accepted sample to
+// `out`. Returns false with *error = "file:line: ..." on malformed input.
+bool replay_csv(std::FILE* in, const std::string& in_name, const PipelineParams& params,
+                std::string* out, ReplayStats* stats, std::string* error);
+
+// A config-relative path: absolute paths stay, relative ones are taken from the
+// directory of the config file that named them.
+std::string resolve_config_path(const std::string& config_source, const std::string& path);
+
+// Load the tempcal file named in the config (if any). Returns false with *error when a
+// file is configured but unreadable or invalid; *cal is then empty.
+bool load_configured_tempcal(const Config& cfg, Tempcal* cal, std::string* error);
+
+}  // namespace att

@@ -1,0 +1,105 @@
+// The replay CSV reader and the replay through the pipeline.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstring>
+
+#include "csv.hpp"
+#include "replay.hpp"
+
+using namespace att;
+
+namespace {
+std::FILE* from(const std::string& text) {
+  return fmemopen(const_cast<char*>(text.data()), text.size(), "r");
+}
+const std::string kHeader = std::string(kRawCsvHeader) + "\n";
+}  // namespace
+
+TEST(Csv, ReadsRowsInTheReplayFormat) {
+  const std::string text = kHeader + "0.005,0.1,-0.2,0.98,1.5,-2.5,3.25,25.5\n\n1e-2,0,0,1,0,0,0,26\n";
+  std::FILE* f = from(text);
+  RawCsvReader r(f, "in.csv");
+  ImuSample s;
+  ASSERT_TRUE(r.next(&s)) << r.error();
+  EXPECT_DOUBLE_EQ(s.t_s, 0.005);
+  EXPECT_TRUE(s.accel_g.isApprox(Vec3(0.1, -0.2, 0.98)));
+  EXPECT_TRUE(s.gyro_dps.isApprox(Vec3(1.5, -2.5, 3.25)));
+  EXPECT_DOUBLE_EQ(s.temp_c, 25.5);
+  ASSERT_TRUE(r.next(&s));
+  EXPECT_DOUBLE_EQ(s.t_s, 0.01);
+  EXPECT_FALSE(r.next(&s));
+  EXPECT_TRUE(r.error().empty()) << r.error();
+  std::fclose(f);
+}
+
+TEST(Csv, BadInputNamesFileAndLine) {
+  struct Case {
+    std::string text, expect;
+  } cases[] = {
+      {"", "in.csv: empty input"},
+      {"t,a,b\n", "in.csv:1: expected header"},
+      {kHeader + "0,0,0,1,0,0,0,25\n0,0,0,1,0,0,25\n", "in.csv:3: expected 8 comma-separated fields, got 7"},
+      {kHeader + "0,0,0,1,0,0,0,25,9\n", "in.csv:2: expected 8 fields, got more"},
+      {kHeader + "0,0,x,1,0,0,0,25\n", "in.csv:2: field 3 (\"x\") is not a number"},
+      {kHeader + "0,0,nan,1,0,0,0,25\n", "in.csv:2: field 3 is not finite"},
+      {kHeader + "0,0,,1,0,0,0,25\n", "in.csv:2: field 3"},
+      {kHeader + std::string(5000, '1') + "\n", "in.csv:2: line longer than 4096 bytes"},
+  };
+  for (const auto& c : cases) {
+    // fmemopen needs a non-empty buffer that outlives the stream: /dev/null for "".
+    std::FILE* f = c.text.empty() ? std::fopen("/dev/null", "r") : from(c.text);
+    RawCsvReader r(f, "in.csv");
+    ImuSample s;
+    while (r.next(&s)) {
+    }
+    EXPECT_NE(r.error().find(c.expect), std::string::npos) << "got: " << r.error();
+    std::fclose(f);
+  }
+}
+
+TEST(Replay, LevelChipGivesLevelAttitudeAndOneRowPerSample) {
+  // Default mounting roll180: chip flat, Z up reads +1 g -> roll 0, pitch 0.
+  std::string text = kHeader;
+  for (int i = 0; i < 200; ++i) text += std::to_string(i * 0.005) + ",0,0,1,0,0,0,25\n";
+  std::FILE* f = from(text);
+  std::string out, err;
+  ReplayStats st;
+  ASSERT_TRUE(replay_csv(f, "in.csv", PipelineParams{}, &out, &st, &err)) << err;
+  std::fclose(f);
+  EXPECT_EQ(st.rows, 200u);
+  EXPECT_EQ(st.accepted, 200u);
+  EXPECT_EQ(out.rfind(std::string("t_s,roll_deg,pitch_deg,yaw_deg,flags"), 0), 0u);
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 201);
+  // Last row: roll, pitch, yaw all 0 within print precision.
+  const auto last = out.substr(out.rfind('\n', out.size() - 2) + 1);
+  double t, r, p, y;
+  ASSERT_EQ(std::sscanf(last.c_str(), "%lf,%lf,%lf,%lf", &t, &r, &p, &y), 4);
+  EXPECT_NEAR(r, 0.0, 1e-3);
+  EXPECT_NEAR(p, 0.0, 1e-3);
+  EXPECT_NEAR(y, 0.0, 1e-3);
+}
+
+TEST(Replay, ChipTiltedRightSideDownGivesPositiveRoll) {
+  // Body rolled +30 deg (right side down): the chip's +y (body left) points up, so
+  // chip accel = (0, sin 30, cos 30) g with the default roll180 mounting.
+  std::string text = kHeader;
+  for (int i = 0; i < 100; ++i) text += std::to_string(i * 0.005) + ",0,0.5,0.8660254,0,0,0,25\n";
+  std::FILE* f = from(text);
+  std::string out, err;
+  ReplayStats st;
+  ASSERT_TRUE(replay_csv(f, "in.csv", PipelineParams{}, &out, &st, &err)) << err;
+  std::fclose(f);
+  const auto last = out.substr(out.rfind('\n', out.size() - 2) + 1);
+  double t, r, p;
+  ASSERT_EQ(std::sscanf(last.c_str(), "%lf,%lf,%lf", &t, &r, &p), 3);
+  EXPECT_NEAR(r, 30.0, 0.01);
+  EXPECT_NEAR(p, 0.0, 0.01);
+}
+
+TEST(Replay, ConfigPathsResolveFromTheConfigFolder) {
+  EXPECT_EQ(resolve_config_path("/etc/attituded/attituded.toml", "tempcal.toml"),
+            "/etc/attituded/tempcal.toml");
+  EXPECT_EQ(resolve_config_path("/etc/attituded/attituded.toml", "/var/lib/t.toml"), "/var/lib/t.toml");
+  EXPECT_EQ(resolve_config_path("attituded.toml", "t.toml"), "t.toml");
+}

@@ -1,0 +1,74 @@
+// Tempcal TOML files: the format of the issue, errors, and the atomic write.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "tempcal_file.hpp"
+
+using namespace att;
+
+TEST(TempcalFile, ParsesTheDocumentedExample) {
+  std::string err;
+  auto cal = parse_tempcal(
+      "[gyro.x]\npoly = [0.177127, -0.0029455]   # c0, c1\nt_min = 16.0\nt_max = 71.0\n", "t.toml",
+      &err);
+  ASSERT_TRUE(cal) << err;
+  ASSERT_TRUE(cal->gyro[0]);
+  EXPECT_FALSE(cal->gyro[1]);  // a missing axis means no compensation on it
+  EXPECT_FALSE(cal->gyro[2]);
+  EXPECT_EQ(cal->gyro[0]->poly, (std::vector<double>{0.177127, -0.0029455}));
+  EXPECT_DOUBLE_EQ(cal->gyro[0]->t_min_c, 16.0);
+  EXPECT_DOUBLE_EQ(cal->gyro[0]->t_max_c, 71.0);
+}
+
+TEST(TempcalFile, RoundTripsThroughFormat) {
+  Tempcal cal;
+  cal.gyro[1] = AxisTempcal{{-0.497733, 0.0317333, 1e-5, -3e-7}, 0.5, 99.5};
+  std::string err;
+  auto back = parse_tempcal(format_tempcal(cal, "fitted by a test\nsecond line"), "f", &err);
+  ASSERT_TRUE(back) << err;
+  ASSERT_TRUE(back->gyro[1]);
+  for (std::size_t i = 0; i < 4; ++i)
+    EXPECT_NEAR(back->gyro[1]->poly[i], cal.gyro[1]->poly[i], 1e-9 * std::fabs(cal.gyro[1]->poly[i]));
+  EXPECT_DOUBLE_EQ(back->gyro[1]->t_max_c, 99.5);
+}
+
+TEST(TempcalFile, ErrorsNameFileLineAndKey) {
+  std::string err;
+  EXPECT_FALSE(parse_tempcal("[gyro.x]\npoly = [1, 2, 3, 4, 5]\nt_min = 0\nt_max = 1\n", "t.toml", &err));
+  EXPECT_NE(err.find("t.toml:2: gyro.x.poly"), std::string::npos) << err;
+  EXPECT_FALSE(parse_tempcal("[gyro.x]\npoly = [1]\nt_min = 0\n", "t.toml", &err));
+  EXPECT_NE(err.find("gyro.x.t_max: missing"), std::string::npos) << err;
+  EXPECT_FALSE(parse_tempcal("[gyro.w]\npoly = [1]\nt_min = 0\nt_max = 1\n", "t.toml", &err));
+  EXPECT_NE(err.find("gyro.w: unknown key"), std::string::npos) << err;
+  EXPECT_FALSE(parse_tempcal("[gyro.x]\npoly = [\"a\"]\nt_min = 0\nt_max = 1\n", "t.toml", &err));
+  EXPECT_NE(err.find("finite numbers"), std::string::npos) << err;
+  EXPECT_FALSE(parse_tempcal("[gyro.x]\npoly = [1]\nt_min = 50\nt_max = 10\n", "t.toml", &err));
+  EXPECT_NE(err.find("must not exceed"), std::string::npos) << err;
+  EXPECT_FALSE(parse_tempcal("[gyro.x\n", "t.toml", &err));
+  EXPECT_NE(err.find("t.toml:1"), std::string::npos) << err;
+  EXPECT_FALSE(load_tempcal("/nonexistent/tc.toml", &err));
+  EXPECT_NE(err.find("/nonexistent/tc.toml: cannot open"), std::string::npos) << err;
+}
+
+TEST(TempcalFile, AtomicWriteReplacesWholeAndLeavesNoTemporary) {
+  char dir[] = "/tmp/att-tc-XXXXXX";
+  ASSERT_NE(mkdtemp(dir), nullptr);
+  const std::string path = std::string(dir) + "/tempcal.toml";
+  std::string err;
+  ASSERT_TRUE(write_file_atomic(path, "old\n", &err)) << err;
+  ASSERT_TRUE(write_file_atomic(path, "new content\n", &err)) << err;
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  EXPECT_EQ(s.str(), "new content\n");
+  EXPECT_EQ(std::system((std::string("test $(ls -A ") + dir + " | wc -l) -eq 1").c_str()), 0);
+  // A directory that does not exist: clear error, nothing created.
+  EXPECT_FALSE(write_file_atomic(std::string(dir) + "/no/such/dir/x.toml", "x", &err));
+  EXPECT_NE(err.find("temporary file"), std::string::npos) << err;
+  std::system((std::string("rm -rf ") + dir).c_str());
+}

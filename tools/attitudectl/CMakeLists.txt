@@ -1,0 +1,5 @@
+find_package(CLI11 REQUIRED)
+add_executable(attitudectl main.cpp cmd_replay.cpp plot.cpp)
+target_compile_definitions(attitudectl PRIVATE ATT_VERSION="${PROJECT_VERSION}")
+target_link_libraries(attitudectl PRIVATE att_config CLI11::CLI11 att_warnings)
+install(TARGETS attitudectl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

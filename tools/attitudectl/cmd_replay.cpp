@@ -1,0 +1,64 @@
+// attitudectl replay: a raw recording through exactly the daemon's pipeline.
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+
+#include "commands.hpp"
+#include "replay.hpp"
+#include "tempcal_file.hpp"
+
+namespace att::ctl {
+
+int run_replay(const ReplayOptions& o) {
+  Config cfg;
+  if (!o.config.empty()) {
+    std::vector<ConfigError> errs;
+    auto c = load_config(o.config, &errs);
+    if (!c) {
+      for (const auto& e : errs) std::cerr << "attitudectl: " << e.message << "\n";
+      return 1;
+    }
+    cfg = *c;
+  }
+  Tempcal cal;
+  std::string err;
+  if (!load_configured_tempcal(cfg, &cal, &err)) {
+    // Offline, a broken tempcal is an error: a silent fallback would mislead.
+    std::cerr << "attitudectl: tempcal: " << err << "\n";
+    return 1;
+  }
+  std::FILE* in = stdin;
+  if (o.input != "-") {
+    in = std::fopen(o.input.c_str(), "rb");
+    if (!in) {
+      std::cerr << "attitudectl: " << o.input << ": " << std::strerror(errno) << "\n";
+      return 1;
+    }
+  }
+  std::string out;
+  ReplayStats stats;
+  const bool ok = replay_csv(in, o.input == "-" ? "<stdin>" : o.input,
+                             pipeline_params(cfg, cal, false), &out, &stats, &err);
+  if (in != stdin) std::fclose(in);
+  if (!ok) {
+    // Nothing is written on error: no partial output file.
+    std::cerr << "attitudectl: " << err << "\n";
+    return 1;
+  }
+  if (o.output == "-") {
+    std::fwrite(out.data(), 1, out.size(), stdout);
+    std::fflush(stdout);
+  } else if (!write_file_atomic(o.output, out, &err)) {
+    std::cerr << "attitudectl: " << err << "\n";
+    return 1;
+  }
+  const auto& c = stats.counters;
+  std::cerr << "replay: " << stats.rows << " rows, " << stats.accepted << " accepted, "
+            << c.rejected_non_finite + c.rejected_dt << " rejected (dt " << c.rejected_dt
+            << "), accel correction skipped on " << c.accel_rejected << ", temperature clamped on "
+            << c.temp_clamped << (cal.any() ? "" : "; no tempcal: drift not compensated") << "\n";
+  if (!o.plot.empty()) return plot_replay(out, o.plot);
+  return 0;
+}
+
+}  // namespace att::ctl
