@@ -24,11 +24,16 @@ struct FilterParams {
   // Blend gain: either k (per-step, 0 < k < 1, as in the paper) or tau_s, giving
   // K = dt / (tau_s + dt) each step so behaviour does not depend on the loop rate.
   // Exactly one is used: k when set, otherwise tau_s.
+  // In complementary mode tau_s is the time constant of the 2nd-order Butterworth low-pass
+  // of the accel in the quasi-inertial frame (cutoff 1 / (2 pi tau_s)); a set k is turned
+  // into the tau with K = k at the sample's dt. Default tuned on BROAD (docs/performance.md).
   std::optional<double> k;
-  double tau_s = 3.0;  // s; accelerometer time constant
+  double tau_s = 1.75;  // s; accelerometer time constant
 
-  // Acceleration rejection: skip the accel correction while | |a| - 1 g | exceeds this (g).
-  double accel_reject_g = 0.2;
+  // Acceleration rejection: hold the accel correction while | |a| - 1 g | exceeds this (g).
+  // In complementary mode the accel low-pass still sees the sample (skipping only the
+  // large ones would bias its mean), so this guards against shocks; 1.0 tuned on BROAD.
+  double accel_reject_g = 1.0;
 
   // Sample acceptance: dt <= 0 or dt > dt_max_s rejects the sample (state kept).
   double dt_max_s = 0.1;
@@ -45,7 +50,7 @@ struct FilterParams {
   // Slow residual bias estimation during motion (complementary mode only): the tilt
   // correction rate, mapped back to the body, is integrated with this time constant.
   // Only the two axes that are horizontal at the time are observable. <= 0 disables it.
-  double motion_bias_tau_s = 100.0;  // s
+  double motion_bias_tau_s = 300.0;  // s
 };
 
 // Why a sample was refused. Counted by the caller.

@@ -1,0 +1,99 @@
+// broad_eval: inclination RMSE of the attitude filter on BROAD trials, next to the
+// reference filters. BROAD: D. Laidig, M. Caruso, A. Cereatti, T. Seel, "BROAD - A
+// Benchmark for Robust Inertial Orientation Estimation", Data 6(7):72, 2021,
+// doi:10.3390/data6070072 (data CC BY 4.0).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "broad.hpp"
+
+namespace {
+
+// reference_errors.csv beside the first trial, when --ref was not given.
+std::string default_reference(const std::string& first_trial) {
+  const std::filesystem::path p =
+      std::filesystem::path(first_trial).parent_path() / "reference_errors.csv";
+  return std::filesystem::exists(p) ? p.string() : std::string();
+}
+
+// "0.60" or "-" when the trial has no reference figure.
+std::string cell(const att::broad::Reference* ref, double att::broad::Reference::*field) {
+  if (!ref || !std::isfinite(ref->*field)) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", ref->*field);
+  return buf;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Inclination RMSE of the attitude filter on BROAD trials (converted CSV)"};
+  std::string mode = "complementary";
+  std::optional<double> tau_s;
+  std::optional<double> k;
+  std::string ref_path;
+  std::vector<std::string> files;
+  app.add_option("--mode", mode, "Filter mode")->check(CLI::IsMember({"paper", "complementary"}));
+  app.add_option("--tau", tau_s, "Accelerometer time constant tau_s, s")->check(CLI::PositiveNumber);
+  app.add_option("--k", k, "Per-step blend gain k (overrides --tau)")->check(CLI::Range(0.0, 1.0));
+  app.add_option("--ref", ref_path, "reference_errors.csv (default: beside the first trial)");
+  app.add_option("files", files, "Trial CSV files")->required();
+  CLI11_PARSE(app, argc, argv);
+
+  att::FilterParams params;
+  params.mode = mode == "paper" ? att::FilterMode::paper : att::FilterMode::complementary;
+  if (tau_s) params.tau_s = *tau_s;
+  params.k = k;
+
+  std::string error;
+  std::map<std::string, att::broad::Reference> refs;
+  if (ref_path.empty()) ref_path = default_reference(files.front());
+  if (!ref_path.empty()) {
+    auto r = att::broad::read_reference_csv(ref_path, &error);
+    if (!r) {
+      std::fprintf(stderr, "broad_eval: %s\n", error.c_str());
+      return 1;
+    }
+    refs = std::move(*r);
+  }
+
+  std::printf("%-46s %9s %8s %8s %8s\n", "trial (inclination RMSE, deg)", mode.c_str(), "VQF 6D",
+              "Madgwick", "Mahony");
+  double sum = 0.0;
+  double sum_ref[3] = {0.0, 0.0, 0.0};
+  std::size_t n_ref = 0;
+  for (const std::string& file : files) {
+    const auto trial = att::broad::read_trial_csv(file, &error);
+    if (!trial) {
+      std::fprintf(stderr, "broad_eval: %s\n", error.c_str());
+      return 1;
+    }
+    const att::broad::TrialResult r = att::broad::evaluate(*trial, params);
+    const auto it = refs.find(trial->name);
+    const att::broad::Reference* ref = it == refs.end() ? nullptr : &it->second;
+    std::printf("%-46s %9.2f %8s %8s %8s\n", trial->name.c_str(), r.incl_rmse_deg,
+                cell(ref, &att::broad::Reference::vqf6d_deg).c_str(),
+                cell(ref, &att::broad::Reference::madgwick9d_deg).c_str(),
+                cell(ref, &att::broad::Reference::mahony9d_deg).c_str());
+    sum += r.incl_rmse_deg;
+    if (ref && std::isfinite(ref->vqf6d_deg)) {
+      sum_ref[0] += ref->vqf6d_deg;
+      sum_ref[1] += ref->madgwick9d_deg;
+      sum_ref[2] += ref->mahony9d_deg;
+      ++n_ref;
+    }
+  }
+  const double n = static_cast<double>(files.size());
+  if (n_ref == files.size()) {
+    std::printf("%-46s %9.2f %8.2f %8.2f %8.2f\n", "mean", sum / n, sum_ref[0] / n, sum_ref[1] / n,
+                sum_ref[2] / n);
+  } else {
+    std::printf("%-46s %9.2f %8s %8s %8s\n", "mean", sum / n, "-", "-", "-");
+  }
+  return 0;
+}
