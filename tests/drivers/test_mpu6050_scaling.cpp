@@ -1,0 +1,255 @@
+// Counts and units through the simulator and the driver, against the datasheet
+// sensitivities (MPU-6000/6050 product spec rev 3.4, tables 6.1 and 6.2) and the
+// temperature formula of the register map (section 4.18): T = raw / 340 + 36.53.
+#include <cmath>
+#include <numbers>
+
+#include "attitude/mounting.hpp"
+#include "harness.hpp"
+
+namespace att::test {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// A body turning at a constant rate, level (the generic motion hook).
+sim::MotionFn constant_rate(Vec3 rate_body_dps) {
+  return [rate_body_dps](double) {
+    sim::MotionState m;
+    m.rate_body_dps = rate_body_dps;
+    return m;
+  };
+}
+
+Mpu6050Reading first_sample(Rig& rig) {
+  EXPECT_TRUE(rig.driver.init()) << rig.driver.last_error();
+  Mpu6050Reading r = rig.step();
+  EXPECT_EQ(r.status, ReadStatus::ok);
+  return r;
+}
+
+struct AccelCase {
+  AccelRange range;
+  int lsb_per_g;
+};
+
+class AccelScaling : public ::testing::TestWithParam<AccelCase> {};
+
+TEST_P(AccelScaling, GivenLevelChip_ThenOneGIsDatasheetCountsAndComesBackAsOneG) {
+  Mpu6050Config c;
+  c.accel_range = GetParam().range;
+  Rig rig(quiet_scenario(), c);  // default mounting roll180: chip Z up
+  Mpu6050Reading r = first_sample(rig);
+  EXPECT_EQ(r.raw.accel[0], 0);
+  EXPECT_EQ(r.raw.accel[1], 0);
+  EXPECT_EQ(r.raw.accel[2], GetParam().lsb_per_g);
+  EXPECT_NEAR(r.sample.accel_g.z(), 1.0, 1e-9);
+  EXPECT_NEAR(r.sample.accel_g.x(), 0.0, 1e-9);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllRanges, AccelScaling,
+                         ::testing::Values(AccelCase{AccelRange::g2, 16384},
+                                           AccelCase{AccelRange::g4, 8192},
+                                           AccelCase{AccelRange::g8, 4096},
+                                           AccelCase{AccelRange::g16, 2048}));
+
+struct GyroCase {
+  GyroRange range;
+  double lsb_per_dps;
+};
+
+class GyroScaling : public ::testing::TestWithParam<GyroCase> {};
+
+TEST_P(GyroScaling, GivenHundredDps_ThenDatasheetCountsAndBackInDps) {
+  sim::Scenario s = quiet_scenario();
+  s.mounting = *Mounting::from_name("none", nullptr);  // chip axes = body axes
+  s.motion = constant_rate(Vec3(100.0, -50.0, 25.0));
+  Mpu6050Config c;
+  c.gyro_range = GetParam().range;
+  Rig rig(s, c);
+  Mpu6050Reading r = first_sample(rig);
+  double lsb = GetParam().lsb_per_dps;
+  EXPECT_NEAR(r.raw.gyro[0], 100.0 * lsb, 0.5);
+  EXPECT_NEAR(r.raw.gyro[1], -50.0 * lsb, 0.5);
+  EXPECT_NEAR(r.raw.gyro[2], 25.0 * lsb, 0.5);
+  double q = 0.5 / lsb + 1e-9;  // quantisation, deg/s
+  EXPECT_NEAR(r.sample.gyro_dps.x(), 100.0, q);
+  EXPECT_NEAR(r.sample.gyro_dps.y(), -50.0, q);
+  EXPECT_NEAR(r.sample.gyro_dps.z(), 25.0, q);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllRanges, GyroScaling,
+                         ::testing::Values(GyroCase{GyroRange::dps250, 131.0},
+                                           GyroCase{GyroRange::dps500, 65.5},
+                                           GyroCase{GyroRange::dps1000, 32.8},
+                                           GyroCase{GyroRange::dps2000, 16.4}));
+
+TEST(Mpu6050Temperature, GivenChipAt3653_ThenRawIsZero) {
+  sim::Scenario s = quiet_scenario();
+  s.temp = {36.53, 0.0, 36.53};
+  Rig rig(s);
+  Mpu6050Reading r = first_sample(rig);
+  EXPECT_EQ(r.raw.temp, 0);
+  EXPECT_NEAR(r.sample.temp_c, 36.53, 1e-9);
+}
+
+TEST(Mpu6050Temperature, GivenChipAt25_ThenRawIsOffsetTimes340) {
+  sim::Scenario s = quiet_scenario();
+  s.temp = {25.0, 0.0, 25.0};
+  Rig rig(s);
+  Mpu6050Reading r = first_sample(rig);
+  EXPECT_NEAR(r.raw.temp, (25.0 - 36.53) * 340.0, 0.5);  // -3920.2
+  EXPECT_NEAR(r.sample.temp_c, 25.0, 0.5 / 340.0 + 1e-9);
+}
+
+TEST(Mpu6050Temperature, GivenRamp_ThenLinearUntilEndThenHeld) {
+  sim::TempProfile p{20.0, 0.5, 30.0};
+  EXPECT_DOUBLE_EQ(p.at(0.0), 20.0);
+  EXPECT_DOUBLE_EQ(p.at(10.0), 25.0);
+  EXPECT_DOUBLE_EQ(p.at(40.0), 30.0);
+  sim::TempProfile down{30.0, -1.0, 10.0};
+  EXPECT_DOUBLE_EQ(down.at(5.0), 25.0);
+  EXPECT_DOUBLE_EQ(down.at(100.0), 10.0);
+}
+
+TEST(Mpu6050Scenario, GivenRolledAndPitchedBody_ThenChipSeesGravityThroughRoll180Mounting) {
+  // Body roll 30 deg, pitch 20 deg. Specific force in FRD body at rest:
+  // f_b = (sin p, -sin r cos p, -cos r cos p) g; chip = R^T f_b with R = diag(1, -1, -1).
+  sim::Scenario s = quiet_scenario();
+  s.motion = sim::static_attitude(30.0, 20.0);
+  Mpu6050Config c;
+  c.accel_range = AccelRange::g2;
+  Rig rig(s, c);
+  Mpu6050Reading r = first_sample(rig);
+  Vec3 expected(std::sin(20 * kDeg), std::sin(30 * kDeg) * std::cos(20 * kDeg),
+                std::cos(30 * kDeg) * std::cos(20 * kDeg));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(r.sample.accel_g[i], expected[i], 0.5 / 16384 + 1e-9) << "axis " << i;
+  }
+  // Through the daemon's mounting and the tilt formula of the filter (FRD body):
+  // roll = atan2(-f_y, -f_z), pitch = atan2(f_x, sqrt(f_y^2 + f_z^2)).
+  Vec3 f = Mounting().apply(r.sample.accel_g);
+  double roll = std::atan2(-f.y(), -f.z()) / kDeg;
+  double pitch = std::atan2(f.x(), std::hypot(f.y(), f.z())) / kDeg;
+  EXPECT_NEAR(roll, 30.0, 0.01);
+  EXPECT_NEAR(pitch, 20.0, 0.01);
+}
+
+TEST(Mpu6050Scenario, GivenTiltSine_ThenRollRateIsDerivativeOfRoll) {
+  // roll = A sin(2 pi t / T): at t = 0 the roll rate is A 2 pi / T, pitch rate A pi / T.
+  sim::MotionFn m = sim::tilt_sine(30.0, 20.0);
+  sim::MotionState at0 = m(0.0);
+  EXPECT_NEAR(at0.rate_body_dps.x(), 30.0 * 2 * std::numbers::pi / 20.0, 1e-9);
+  EXPECT_NEAR(at0.rate_body_dps.y(), 30.0 * std::numbers::pi / 20.0, 1e-9);
+  // A quarter period in, roll is at its amplitude.
+  sim::Scenario s = quiet_scenario();
+  s.motion = m;
+  ImuSample q = sim::ideal_chip_sample(s, 5.0);
+  Vec3 f = Mounting().apply(q.accel_g);
+  EXPECT_NEAR(std::atan2(-f.y(), -f.z()) / kDeg, 30.0, 1e-6);
+}
+
+TEST(Mpu6050Scenario, GivenSeedBiasLines_ThenGyroReadsThemAt25C) {
+  // X = -162/55 * 25 + 9742/55 = 103.49 mdeg/s, Y = 1904/60 * 25 - 29864/60 = 295.6 mdeg/s.
+  sim::Scenario s = quiet_scenario();
+  s.gyro_bias = sim::seed_bias_lines();
+  s.temp = {25.0, 0.0, 25.0};
+  Mpu6050Config c;
+  c.gyro_range = GyroRange::dps250;
+  Rig rig(s, c);
+  Mpu6050Reading r = first_sample(rig);
+  double q = 0.5 / 131.0 + 1e-9;
+  EXPECT_NEAR(r.sample.gyro_dps.x(), 0.10349, q);
+  EXPECT_NEAR(r.sample.gyro_dps.y(), 0.29560, q);
+  EXPECT_NEAR(r.sample.gyro_dps.z(), 0.0, q);
+}
+
+TEST(Mpu6050Scenario, GivenNoiseDensity_ThenSigmaIsDensityTimesSqrtReadRate) {
+  // 0.005 deg/s/sqrt(Hz) read at 200 Hz: sigma = 0.005 * sqrt(200) = 0.0707 deg/s.
+  sim::Scenario s = quiet_scenario();
+  s.gyro_noise_dps_rthz = 0.005;
+  Mpu6050Config c;
+  c.gyro_range = GyroRange::dps250;
+  Rig rig(s, c);
+  ASSERT_TRUE(rig.driver.init());
+  rig.step();  // first read: no interval yet
+  const int n = 4000;
+  double sum = 0, sum2 = 0;
+  for (int i = 0; i < n; ++i) {
+    double g = rig.step(0.005).sample.gyro_dps.x();
+    sum += g;
+    sum2 += g * g;
+  }
+  double mean = sum / n;
+  double sigma = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(mean, 0.0, 0.01);
+  EXPECT_NEAR(sigma, 0.005 * std::sqrt(200.0), 0.0707 * 0.05);
+}
+
+TEST(Mpu6050Scenario, GivenReplaySamples_ThenChipPlaysThemAgainstTheClock) {
+  std::vector<ImuSample> rec(3);
+  for (int i = 0; i < 3; ++i) {
+    rec[static_cast<std::size_t>(i)].t_s = 50.0 + 0.01 * i;
+    rec[static_cast<std::size_t>(i)].accel_g = Vec3(0.1 * (i + 1), 0.0, 1.0);
+    rec[static_cast<std::size_t>(i)].gyro_dps = Vec3(0.0, 10.0 * (i + 1), 0.0);
+    rec[static_cast<std::size_t>(i)].temp_c = 30.0;
+  }
+  sim::Scenario s = quiet_scenario();
+  s.chip_source = sim::replay_source(rec);
+  Mpu6050Config c;
+  c.accel_range = AccelRange::g2;
+  c.gyro_range = GyroRange::dps250;
+  Rig rig(s, c);
+  ASSERT_TRUE(rig.driver.init());
+  double expected_ax[] = {0.1, 0.1, 0.2, 0.3, 0.3};  // t = 0, 4, 12, 24 ms, then held
+  double dts[] = {0.0, 0.004, 0.008, 0.012, 0.5};
+  for (int i = 0; i < 5; ++i) {
+    Mpu6050Reading r = rig.step(dts[i]);
+    ASSERT_EQ(r.status, ReadStatus::ok);
+    EXPECT_NEAR(r.sample.accel_g.x(), expected_ax[i], 1.0 / 16384) << "read " << i;
+    EXPECT_NEAR(r.sample.temp_c, 30.0, 0.5 / 340 + 1e-9);
+  }
+}
+
+TEST(Mpu6050Sim, GivenPowerOn_ThenAsleepDefaultsAndZeroData) {
+  ManualClock clock;
+  sim::Mpu6050Sim chip(clock, quiet_scenario());
+  std::uint8_t b[14] = {1};
+  ASSERT_TRUE(chip.read_block(0x6B, b, 2).ok());  // auto-increment: PWR_MGMT_1, PWR_MGMT_2
+  EXPECT_EQ(b[0], 0x40);
+  EXPECT_EQ(b[1], 0x00);
+  ASSERT_TRUE(chip.read_block(0x75, b, 1).ok());
+  EXPECT_EQ(b[0], 0x68);
+  ASSERT_TRUE(chip.read_block(0x3B, b, 14).ok());
+  for (std::uint8_t v : b) EXPECT_EQ(v, 0);  // asleep: not updated
+  ASSERT_TRUE(chip.write_reg(0x6B, 0x01).ok());
+  ASSERT_TRUE(chip.read_block(0x3B, b, 14).ok());
+  EXPECT_EQ((b[4] << 8) | b[5], 16384);  // awake, +-2 g, chip Z up: 1 g
+  // Reading one axis on its own gives the same counts as the burst.
+  std::uint8_t z[2];
+  ASSERT_TRUE(chip.read_block(0x3F, z, 2).ok());
+  EXPECT_EQ(z[0], b[4]);
+  EXPECT_EQ(z[1], b[5]);
+  // DEVICE_RESET: back to defaults, asleep, data cleared.
+  ASSERT_TRUE(chip.write_reg(0x1C, 0x18).ok());
+  ASSERT_TRUE(chip.write_reg(0x6B, 0x80).ok());
+  EXPECT_EQ(chip.peek(0x6B), 0x40);
+  EXPECT_EQ(chip.peek(0x1C), 0x00);
+  EXPECT_EQ(chip.peek(0x40), 0x00);
+  EXPECT_EQ(chip.counters().device_resets, 1u);
+}
+
+TEST(Mpu6050Sim, GivenRangeChange_ThenCountsFollowRegisterAtReadTime) {
+  ManualClock clock;
+  sim::Mpu6050Sim chip(clock, quiet_scenario());
+  ASSERT_TRUE(chip.write_reg(0x6B, 0x01).ok());
+  std::uint8_t b[2];
+  for (std::uint8_t sel = 0; sel < 4; ++sel) {
+    ASSERT_TRUE(chip.write_reg(0x1C, static_cast<std::uint8_t>(sel << 3)).ok());
+    ASSERT_TRUE(chip.read_block(0x3F, b, 2).ok());
+    EXPECT_EQ((b[0] << 8) | b[1], 16384 >> sel) << "AFS_SEL " << int(sel);
+  }
+}
+
+}  // namespace
+}  // namespace att::test
