@@ -1,0 +1,173 @@
+#include "can_sender.hpp"
+
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <nlohmann/json.hpp>
+
+namespace att::io {
+namespace {
+
+class LinuxCanSocketOps final : public CanSocketOps {
+ public:
+  int open(const std::string& ifname) override {
+    if (ifname.empty() || ifname.size() >= IFNAMSIZ) return -EINVAL;
+    const unsigned index = if_nametoindex(ifname.c_str());
+    if (index == 0) return -errno;
+    const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+    if (fd < 0) return -errno;
+    const int err = setup(fd, ifname, index);
+    if (err != 0) {
+      ::close(fd);
+      return -err;
+    }
+    return fd;
+  }
+
+  int send(int fd, const can_frame& frame) override {
+    const ssize_t n = ::send(fd, &frame, sizeof frame, MSG_DONTWAIT | MSG_NOSIGNAL);
+    if (n < 0) return errno;
+    return n == static_cast<ssize_t>(sizeof frame) ? 0 : EIO;
+  }
+
+  void close(int fd) override { ::close(fd); }
+
+ private:
+  // 0 or errno.
+  static int setup(int fd, const std::string& ifname, unsigned index) {
+    ifreq ifr{};
+    std::memcpy(ifr.ifr_name, ifname.c_str(), ifname.size());
+    if (::ioctl(fd, SIOCGIFFLAGS, &ifr) < 0) return errno;
+    if ((ifr.ifr_flags & IFF_UP) == 0) return ENETDOWN;
+    // Transmit only: an empty filter list receives nothing, so no rx queue fills up.
+    if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, nullptr, 0) < 0) return errno;
+    sockaddr_can addr{};
+    addr.can_family = AF_CAN;
+    addr.can_ifindex = static_cast<int>(index);
+    if (::bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) < 0) return errno;
+    return 0;
+  }
+};
+
+bool is_link_down_errno(int err) { return err == ENETDOWN || err == ENODEV || err == ENXIO; }
+
+std::string errno_text(int err) { return std::string(std::strerror(err)); }
+
+std::string down_message(const std::string& ifname, std::string_view what, int err,
+                         double retry_s) {
+  char retry[32];
+  std::snprintf(retry, sizeof retry, "%g", retry_s);
+  return "can: " + ifname + " " + std::string(what) + " (" + errno_text(err) +
+         "), retrying every " + retry + " s";
+}
+
+}  // namespace
+
+CanSocketOps& linux_can_socket_ops() {
+  static LinuxCanSocketOps ops;
+  return ops;
+}
+
+CanSender::CanSender(const CanSenderParams& params, LogFn log, CanSocketOps* ops)
+    : params_(params), log_(std::move(log)), ops_(ops != nullptr ? ops : &linux_can_socket_ops()) {
+  const double rates_hz[kCanMessageCount] = {params.attitude_rate_hz, params.rates_rate_hz,
+                                             params.accel_temp_rate_hz};
+  for (int i = 0; i < kCanMessageCount; ++i) {
+    gates_[i] = rates_hz[i] > 0.0 ? make_rate_gate(rates_hz[i]) : rate_gate_off();
+  }
+}
+
+CanSender::~CanSender() {
+  if (fd_ >= 0) ops_->close(fd_);
+}
+
+void CanSender::poll(double now_s) {
+  last_now_s_ = now_s;
+  if (fd_ >= 0) return;
+  if (!tried_ || now_s >= next_retry_s_) try_open(now_s);
+}
+
+void CanSender::try_open(double now_s) {
+  tried_ = true;
+  ++counters_.reopen_attempts;
+  next_retry_s_ = now_s + params_.retry_interval_s;
+  const int fd = ops_->open(params_.interface);
+  if (fd >= 0) {
+    fd_ = fd;
+    warned_down_ = false;
+    if (log_) log_("can: " + params_.interface + " up");
+    return;
+  }
+  ++counters_.open_failures;
+  counters_.last_errno = -fd;
+  if (!warned_down_ && log_) {
+    log_(down_message(params_.interface, "down", -fd, params_.retry_interval_s));
+  }
+  warned_down_ = true;
+}
+
+void CanSender::go_down(int err) {
+  ops_->close(fd_);
+  fd_ = -1;
+  ++counters_.went_down;
+  next_retry_s_ = last_now_s_ + params_.retry_interval_s;
+  if (log_) {
+    log_(down_message(params_.interface, "went down", err, params_.retry_interval_s));
+  }
+  warned_down_ = true;
+}
+
+bool CanSender::send(const can_frame& frame) {
+  if (fd_ < 0) {
+    ++counters_.dropped_down;
+    return false;
+  }
+  const int err = ops_->send(fd_, frame);
+  if (err == 0) {
+    ++counters_.frames_sent;
+    return true;
+  }
+  counters_.last_errno = err;
+  if (err == ENOBUFS || err == EAGAIN || err == EWOULDBLOCK) {
+    ++counters_.dropped_enobufs;
+  } else if (is_link_down_errno(err)) {
+    ++counters_.dropped_down;
+    go_down(err);
+  } else {
+    ++counters_.dropped_error;
+  }
+  return false;
+}
+
+void CanSender::on_tick(const AttitudeSnapshot& snap) {
+  for (int i = 0; i < kCanMessageCount; ++i) {
+    if (!rate_gate_pass(&gates_[i], snap.seq, snap.t_s, snap.dt_s)) continue;
+    const auto msg = static_cast<CanMessage>(i);
+    send(encode_message(msg, snap, counters_rolling_[i], params_.base_id));
+    counters_rolling_[i] = static_cast<std::uint8_t>((counters_rolling_[i] + 1u) & kCanCounterMask);
+  }
+}
+
+nlohmann::json can_stats_json(const CanSender& sender) {
+  const CanSenderCounters& c = sender.counters();
+  return nlohmann::json{
+      {"interface", sender.params().interface},
+      {"state", sender.state() == CanLinkState::up ? "up" : "down"},
+      {"frames_sent", c.frames_sent},
+      {"dropped_enobufs", c.dropped_enobufs},
+      {"dropped_down", c.dropped_down},
+      {"dropped_error", c.dropped_error},
+      {"reopen_attempts", c.reopen_attempts},
+      {"open_failures", c.open_failures},
+      {"went_down", c.went_down},
+      {"last_error", c.last_errno == 0 ? std::string() : errno_text(c.last_errno)},
+  };
+}
+
+}  // namespace att::io

@@ -1,0 +1,116 @@
+#pragma once
+// SocketCAN sender for the I/O thread: a non-blocking CAN_RAW socket bound to one
+// interface, per-message rates, and faults that are counted, never fatal:
+//
+//   interface missing / down / no CAN in the kernel at start -> state down, one warning,
+//       a reopen attempt every retry_interval_s (driven by poll(now_s)); frames that
+//       fall due meanwhile are dropped and counted in dropped_down.
+//   ENOBUFS / EAGAIN mid-run (tx queue full) -> frame dropped, dropped_enobufs; stays up.
+//   ENETDOWN / ENODEV / ENXIO mid-run -> dropped_down, socket closed, state down, retried.
+//   any other send error -> dropped_error, last_errno; stays up.
+//
+// Nothing blocks, nothing throws. Counters are never reset by the library.
+//
+// Driving it (I/O thread):   sender.poll(now_s);               // every loop iteration
+//                            sender.on_tick(snapshot);         // every snapshot, in order
+// The per-message rates gate on the snapshot's own timestamp (RateGate), so feeding a
+// batch drained from the ring sends the same frames as feeding them one by one.
+#include <linux/can.h>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "can_frames.hpp"
+#include "rate_gate.hpp"
+#include "snapshot.hpp"
+
+namespace att::io {
+
+// Mirrors att::CanConfig ([can] in attituded.toml); the daemon copies the fields.
+struct CanSenderParams {
+  std::string interface = "can0";
+  std::uint32_t base_id = kDefaultCanBaseId;  // standard 11-bit, messages at base_id + 0..2
+  double attitude_rate_hz = 100.0;            // Hz, 0 = off
+  double rates_rate_hz = 100.0;               // Hz, 0 = off
+  double accel_temp_rate_hz = 100.0;          // Hz, 0 = off
+  double retry_interval_s = 1.0;              // s between reopen attempts while down
+};
+
+enum class CanLinkState { down, up };
+
+struct CanSenderCounters {
+  std::uint64_t frames_sent = 0;
+  std::uint64_t dropped_enobufs = 0;  // tx queue full (ENOBUFS, EAGAIN)
+  std::uint64_t dropped_down = 0;     // due while down, or ENETDOWN/ENODEV/ENXIO on send
+  std::uint64_t dropped_error = 0;    // any other send error
+  std::uint64_t reopen_attempts = 0;  // open attempts, the first one included
+  std::uint64_t open_failures = 0;
+  std::uint64_t went_down = 0;        // up -> down transitions after a successful open
+  int last_errno = 0;                 // of the last failure (open or send), 0 = none yet
+};
+
+// Socket calls, injected so tests can play faults (libcanard-style vtable).
+class CanSocketOps {
+ public:
+  virtual ~CanSocketOps() = default;
+  // Non-blocking CAN_RAW socket bound to `ifname`, interface up. fd >= 0, or -errno.
+  virtual int open(const std::string& ifname) = 0;
+  // 0 when the frame was queued, else the errno.
+  virtual int send(int fd, const can_frame& frame) = 0;
+  virtual void close(int fd) = 0;
+};
+
+// The real thing: if_nametoindex, socket(PF_CAN, SOCK_RAW, CAN_RAW), SIOCGIFFLAGS
+// (IFF_UP), no receive filter (we only transmit), bind.
+CanSocketOps& linux_can_socket_ops();
+
+class CanSender {
+ public:
+  using LogFn = std::function<void(std::string_view)>;
+
+  // `ops` defaults to linux_can_socket_ops() and must outlive the sender. Opens
+  // nothing until the first poll().
+  explicit CanSender(const CanSenderParams& params, LogFn log = {}, CanSocketOps* ops = nullptr);
+  ~CanSender();
+  CanSender(const CanSender&) = delete;
+  CanSender& operator=(const CanSender&) = delete;
+
+  // I/O loop, every iteration: opens / reopens the socket when down and due.
+  void poll(double now_s);
+  // Sends the messages that are due for this snapshot. The rolling counter of a
+  // message advances per frame due, sent or dropped, so receivers see drops as gaps.
+  void on_tick(const AttitudeSnapshot& snap);
+  // Sends one frame now; false when it was dropped (counted).
+  bool send(const can_frame& frame);
+
+  CanLinkState state() const { return fd_ >= 0 ? CanLinkState::up : CanLinkState::down; }
+  const CanSenderCounters& counters() const { return counters_; }
+  const CanSenderParams& params() const { return params_; }
+  // Monotonic time of the next reopen attempt while down (for an epoll timeout), s.
+  double next_retry_s() const { return next_retry_s_; }
+
+ private:
+  void try_open(double now_s);
+  void go_down(int err);
+
+  CanSenderParams params_;
+  LogFn log_;
+  CanSocketOps* ops_;
+  int fd_ = -1;
+  bool tried_ = false;         // first open attempted
+  bool warned_down_ = false;   // warning for the current down episode given
+  double last_now_s_ = 0.0;
+  double next_retry_s_ = 0.0;
+  RateGate gates_[kCanMessageCount];
+  std::uint8_t counters_rolling_[kCanMessageCount] = {};
+  CanSenderCounters counters_;
+};
+
+// STATS "can" section: state, interface and every counter.
+nlohmann::json can_stats_json(const CanSender& sender);
+
+}  // namespace att::io

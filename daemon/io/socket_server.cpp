@@ -1,0 +1,499 @@
+#include "socket_server.hpp"
+
+#include <fcntl.h>
+#include <sys/epoll.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <exception>
+#include <nlohmann/json.hpp>
+
+#include "attitude/flags.hpp"
+#include "rate_gate.hpp"
+
+#ifndef ATT_RELEASE
+#define ATT_RELEASE "unknown"
+#endif
+
+namespace att::io {
+
+using ojson = nlohmann::ordered_json;
+
+struct SocketServer::Client {
+  int fd = -1;
+  std::string in;    // bytes of the command line not yet complete
+  std::string out;   // backlog not yet accepted by the kernel, <= send_buffer_bytes
+  bool want_out = false;  // EPOLLOUT registered
+  bool closed = false;    // swept after the current event batch
+  RateGate watch = rate_gate_off();
+  RateGate raw = rate_gate_off();
+  double watch_rate_hz = 0.0;  // effective, 0 = off
+  double raw_rate_hz = 0.0;
+  std::uint64_t dropped = 0;   // messages dropped for this client
+};
+
+struct SocketServer::StatsSection {
+  std::string name;
+  std::function<nlohmann::json()> fn;
+};
+
+namespace {
+
+constexpr int kListenBacklog = 16;
+constexpr int kMaxEvents = 64;
+constexpr std::size_t kReadChunk = 4096;
+
+std::string dump_line(const ojson& j) {
+  std::string s = j.dump(-1, ' ', false, ojson::error_handler_t::replace);
+  return s;
+}
+
+ojson triple(const std::array<double, 3>& v) { return ojson::array({v[0], v[1], v[2]}); }
+
+ojson flag_names(std::uint32_t flags) {
+  ojson names = ojson::array();
+  for (const auto& f : kFlagNames) {
+    if ((flags & f.bit) != 0) names.push_back(std::string(f.name));
+  }
+  return names;
+}
+
+std::string errno_text(int err) { return std::string(std::strerror(err)); }
+
+bool fill_sockaddr(const std::string& path, sockaddr_un* addr) {
+  *addr = sockaddr_un{};
+  addr->sun_family = AF_UNIX;
+  if (path.empty() || path.size() >= sizeof addr->sun_path) return false;
+  std::memcpy(addr->sun_path, path.c_str(), path.size());
+  return true;
+}
+
+// Removes a socket file nobody answers on. Empty string when the path is free now.
+std::string clear_stale_socket(const std::string& path, const sockaddr_un& addr) {
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) != 0) return {};  // nothing there
+  if (!S_ISSOCK(st.st_mode)) return path + ": exists and is not a socket";
+  const int probe = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+  if (probe >= 0) {
+    const int rc = ::connect(probe, reinterpret_cast<const sockaddr*>(&addr), sizeof addr);
+    const int err = errno;
+    ::close(probe);
+    if (rc == 0 || err == EAGAIN || err == EINPROGRESS) {
+      return path + ": another server is listening there";
+    }
+  }
+  if (::unlink(path.c_str()) != 0) return path + ": cannot remove stale socket: " + errno_text(errno);
+  return {};
+}
+
+}  // namespace
+
+std::string_view project_release() { return ATT_RELEASE; }
+
+std::string version_line() {
+  return dump_line(ojson{{"class", "VERSION"},
+                         {"release", std::string(project_release())},
+                         {"proto", kSocketProtoVersion}});
+}
+
+std::string attitude_line(const AttitudeSnapshot& s) {
+  return dump_line(ojson{{"class", "ATTITUDE"},
+                         {"t", s.t_s},
+                         {"seq", s.seq},
+                         {"roll", s.roll_deg},
+                         {"pitch", s.pitch_deg},
+                         {"yaw", s.yaw_deg},
+                         {"rate", triple(s.rate_dps)},
+                         {"accel", triple(s.accel_g)},
+                         {"temp", s.temp_c},
+                         {"dt", s.dt_s},
+                         {"flags", flag_names(s.flags)}});
+}
+
+std::string raw_line(const AttitudeSnapshot& s) {
+  return dump_line(ojson{{"class", "RAW"},
+                         {"t", s.t_s},
+                         {"seq", s.seq},
+                         {"accel", triple(s.raw_accel_g)},
+                         {"gyro", triple(s.raw_gyro_dps)},
+                         {"temp", s.temp_c}});
+}
+
+std::string error_line(std::string_view message) {
+  return dump_line(ojson{{"class", "ERROR"}, {"message", std::string(message)}});
+}
+
+// ---------------------------------------------------------------------------- setup
+
+SocketServer::SocketServer(const SocketServerParams& params, SocketServerCallbacks callbacks)
+    : params_(params), callbacks_(std::move(callbacks)) {
+  sockaddr_un addr{};
+  if (!fill_sockaddr(params_.path, &addr)) {
+    error_ = "socket path empty or too long: " + params_.path;
+    return;
+  }
+  error_ = clear_stale_socket(params_.path, addr);
+  if (!error_.empty()) return;
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (fd < 0) {
+    error_ = "socket(AF_UNIX): " + errno_text(errno);
+    return;
+  }
+  // Nobody can connect before listen(), so the mode is set before the socket is usable.
+  if (::bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
+    error_ = params_.path + ": bind: " + errno_text(errno);
+    ::close(fd);
+    return;
+  }
+  bound_path_ = params_.path;
+  if (::chmod(params_.path.c_str(), static_cast<mode_t>(params_.mode)) != 0 ||
+      ::listen(fd, kListenBacklog) != 0) {
+    error_ = params_.path + ": chmod/listen: " + errno_text(errno);
+    ::close(fd);
+    ::unlink(params_.path.c_str());
+    bound_path_.clear();
+    return;
+  }
+  listen_fd_ = fd;
+  setup_epoll();
+}
+
+SocketServer::SocketServer(int listen_fd, const SocketServerParams& params,
+                           SocketServerCallbacks callbacks)
+    : params_(params), callbacks_(std::move(callbacks)) {
+  int accepting = 0;
+  socklen_t len = sizeof accepting;
+  if (listen_fd < 0 ||
+      ::getsockopt(listen_fd, SOL_SOCKET, SO_ACCEPTCONN, &accepting, &len) != 0 || !accepting) {
+    error_ = "fd " + std::to_string(listen_fd) + " is not a listening socket";
+    if (listen_fd >= 0) ::close(listen_fd);
+    return;
+  }
+  const int fl = ::fcntl(listen_fd, F_GETFL);
+  if (fl < 0 || ::fcntl(listen_fd, F_SETFL, fl | O_NONBLOCK) != 0) {
+    error_ = "fcntl(O_NONBLOCK): " + errno_text(errno);
+    ::close(listen_fd);
+    return;
+  }
+  ::fcntl(listen_fd, F_SETFD, FD_CLOEXEC);
+  listen_fd_ = listen_fd;
+  setup_epoll();
+}
+
+void SocketServer::setup_epoll() {
+  epoll_fd_ = ::epoll_create1(EPOLL_CLOEXEC);
+  if (epoll_fd_ < 0) {
+    error_ = "epoll_create1: " + errno_text(errno);
+    return;
+  }
+  epoll_event ev{};
+  ev.events = EPOLLIN;
+  ev.data.fd = listen_fd_;
+  if (::epoll_ctl(epoll_fd_, EPOLL_CTL_ADD, listen_fd_, &ev) != 0) {
+    error_ = "epoll_ctl(listen): " + errno_text(errno);
+    ::close(epoll_fd_);
+    epoll_fd_ = -1;
+  }
+}
+
+SocketServer::~SocketServer() { stop(); }
+
+void SocketServer::stop() {
+  for (auto& c : clients_) close_client(c.get());
+  clients_.clear();
+  if (listen_fd_ >= 0) ::close(listen_fd_);
+  listen_fd_ = -1;
+  if (epoll_fd_ >= 0) ::close(epoll_fd_);
+  epoll_fd_ = -1;
+  if (!bound_path_.empty()) ::unlink(bound_path_.c_str());
+  bound_path_.clear();
+}
+
+void SocketServer::add_stats_section(std::string name, std::function<nlohmann::json()> fn) {
+  stats_sections_.push_back(StatsSection{std::move(name), std::move(fn)});
+}
+
+// ---------------------------------------------------------------------------- loop
+
+int SocketServer::poll(int timeout_ms) {
+  if (!ok()) return 0;
+  epoll_event events[kMaxEvents];
+  const int n = ::epoll_wait(epoll_fd_, events, kMaxEvents, timeout_ms);
+  if (n < 0) {
+    if (errno != EINTR) ++counters_.errors;
+    return 0;
+  }
+  for (int i = 0; i < n; ++i) {
+    const epoll_event& ev = events[i];
+    if (ev.data.fd == listen_fd_) {
+      accept_clients();
+    } else if (Client* c = find_client(ev.data.fd); c != nullptr && !c->closed) {
+      handle_client_event(c, ev.events);
+    }
+  }
+  sweep_closed();
+  return n;
+}
+
+void SocketServer::accept_clients() {
+  for (;;) {
+    const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+    if (fd < 0) {
+      if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
+        ++counters_.errors;
+        if (callbacks_.log) callbacks_.log("socket: accept: " + errno_text(errno));
+      }
+      return;
+    }
+    ++counters_.connects;
+    if (clients_.size() >= static_cast<std::size_t>(std::max(params_.max_clients, 0))) {
+      ++counters_.rejected;
+      ++counters_.disconnects;
+      const std::string line = error_line("too many clients (max_clients " +
+                                          std::to_string(params_.max_clients) + ")") + "\n";
+      [[maybe_unused]] const ssize_t n =
+          ::send(fd, line.data(), line.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
+      ::close(fd);
+      continue;
+    }
+    auto c = std::make_unique<Client>();
+    c->fd = fd;
+    c->out.reserve(std::min<std::size_t>(params_.send_buffer_bytes, 64 * 1024));
+    epoll_event ev{};
+    ev.events = EPOLLIN | EPOLLRDHUP;
+    ev.data.fd = fd;
+    if (::epoll_ctl(epoll_fd_, EPOLL_CTL_ADD, fd, &ev) != 0) {
+      ++counters_.errors;
+      ++counters_.disconnects;
+      ::close(fd);
+      continue;
+    }
+    clients_.push_back(std::move(c));
+    send_line(clients_.back().get(), version_line());
+  }
+}
+
+void SocketServer::handle_client_event(Client* c, std::uint32_t events) {
+  if ((events & EPOLLIN) != 0 || (events & EPOLLRDHUP) != 0) read_client(c);
+  if (!c->closed && (events & EPOLLOUT) != 0) flush(c);
+  if (!c->closed && (events & (EPOLLHUP | EPOLLERR)) != 0) close_client(c);
+}
+
+void SocketServer::read_client(Client* c) {
+  char buf[kReadChunk];
+  for (;;) {
+    const ssize_t n = ::recv(c->fd, buf, sizeof buf, MSG_DONTWAIT);
+    if (n == 0) {  // peer closed; an unterminated line is discarded
+      close_client(c);
+      return;
+    }
+    if (n < 0) {
+      if (errno == EAGAIN || errno == EWOULDBLOCK) return;
+      if (errno == EINTR) continue;
+      if (errno != ECONNRESET) ++counters_.errors;
+      close_client(c);
+      return;
+    }
+    c->in.append(buf, static_cast<std::size_t>(n));
+    std::size_t start = 0;
+    for (;;) {
+      const std::size_t nl = c->in.find('\n', start);
+      const std::size_t len = (nl == std::string::npos ? c->in.size() : nl) - start;
+      if (len > params_.max_line_bytes) {
+        ++counters_.overlong_lines;
+        send_error(c, "line longer than " + std::to_string(params_.max_line_bytes) + " bytes");
+        close_client(c);
+        return;
+      }
+      if (nl == std::string::npos) break;
+      handle_line(c, std::string_view(c->in).substr(start, len));
+      start = nl + 1;
+      if (c->closed) return;
+    }
+    c->in.erase(0, start);
+  }
+}
+
+void SocketServer::handle_line(Client* c, std::string_view line) {
+  if (line.find_first_not_of(" \t\r") == std::string_view::npos) return;  // blank
+  const auto parsed = parse_command(line);
+  if (const auto* err = std::get_if<CommandError>(&parsed)) {
+    send_error(c, err->message);
+    return;
+  }
+  ++counters_.commands;
+  try {
+    handle_command(c, std::get<Command>(parsed));
+  } catch (const std::exception& e) {  // a callback threw, or allocation failed
+    send_error(c, std::string("internal error: ") + e.what());
+  }
+}
+
+void SocketServer::handle_command(Client* c, const Command& cmd) {
+  switch (cmd.kind) {
+    case CommandKind::get:
+      if (!have_latest_) {
+        send_error(c, "no attitude yet");
+      } else {
+        send_line(c, attitude_line(latest_));
+      }
+      return;
+    case CommandKind::watch:
+    case CommandKind::raw: {
+      const bool is_watch = cmd.kind == CommandKind::watch;
+      double rate_hz = 0.0;
+      if (cmd.enable) {
+        rate_hz = cmd.rate_hz.value_or(is_watch ? params_.default_watch_rate_hz : params_.loop_rate_hz);
+        rate_hz = std::min(rate_hz, params_.loop_rate_hz);
+      }
+      (is_watch ? c->watch : c->raw) = cmd.enable ? make_rate_gate(rate_hz) : rate_gate_off();
+      (is_watch ? c->watch_rate_hz : c->raw_rate_hz) = rate_hz;
+      send_line(c, dump_line(ojson{
+                       {"class", "WATCH"},
+                       {"attitude", {{"enable", c->watch_rate_hz > 0.0}, {"rate_hz", c->watch_rate_hz}}},
+                       {"raw", {{"enable", c->raw_rate_hz > 0.0}, {"rate_hz", c->raw_rate_hz}}}}));
+      return;
+    }
+    case CommandKind::stats:
+      send_line(c, stats_line());
+      return;
+    case CommandKind::reload: {
+      if (!callbacks_.reload) {
+        send_error(c, "reload not supported");
+        return;
+      }
+      const ReloadResult r = callbacks_.reload();
+      if (r.ok) {
+        send_line(c, dump_line(ojson{{"class", "RELOAD"}, {"ok", true}}));
+      } else {
+        send_error(c, r.message.empty() ? "reload failed" : r.message);
+      }
+      return;
+    }
+  }
+}
+
+std::string SocketServer::stats_line() {
+  ojson j{{"class", "STATS"}};
+  for (const auto& s : stats_sections_) j[s.name] = ojson(s.fn());
+  j["socket"] = ojson(socket_stats_json());
+  return dump_line(j);
+}
+
+nlohmann::json SocketServer::socket_stats_json() const {
+  nlohmann::json per_client = nlohmann::json::array();
+  for (const auto& c : clients_) {
+    per_client.push_back({{"dropped", c->dropped},
+                          {"backlog_bytes", c->out.size()},
+                          {"watch_hz", c->watch_rate_hz},
+                          {"raw_hz", c->raw_rate_hz}});
+  }
+  return nlohmann::json{{"clients", clients_.size()},
+                        {"connects", counters_.connects},
+                        {"rejected", counters_.rejected},
+                        {"disconnects", counters_.disconnects},
+                        {"commands", counters_.commands},
+                        {"errors", counters_.errors},
+                        {"dropped_messages", counters_.dropped_messages},
+                        {"overlong_lines", counters_.overlong_lines},
+                        {"per_client", std::move(per_client)}};
+}
+
+void SocketServer::on_tick(const AttitudeSnapshot& snap) {
+  latest_ = snap;
+  have_latest_ = true;
+  std::string att, raw;  // built at most once per tick, shared by the clients
+  for (auto& cp : clients_) {
+    Client* c = cp.get();
+    if (c->closed) continue;
+    if (rate_gate_pass(&c->watch, snap.seq, snap.t_s, snap.dt_s)) {
+      if (att.empty()) att = attitude_line(snap);
+      send_line(c, att);
+    }
+    if (!c->closed && rate_gate_pass(&c->raw, snap.seq, snap.t_s, snap.dt_s)) {
+      if (raw.empty()) raw = raw_line(snap);
+      send_line(c, raw);
+    }
+  }
+  sweep_closed();
+}
+
+// ---------------------------------------------------------------------------- output
+
+void SocketServer::send_error(Client* c, std::string_view message) {
+  ++counters_.errors;
+  send_line(c, error_line(message));
+}
+
+// Queues line + '\n' whole or not at all: a full backlog drops the message (counted),
+// so the stream stays framed in lines.
+void SocketServer::send_line(Client* c, std::string_view line) {
+  if (c->closed) return;
+  const std::size_t size = line.size() + 1;
+  if (c->out.size() + size > params_.send_buffer_bytes) {
+    ++c->dropped;
+    ++counters_.dropped_messages;
+    return;
+  }
+  c->out.append(line);
+  c->out.push_back('\n');
+  flush(c);
+}
+
+void SocketServer::flush(Client* c) {
+  std::size_t sent = 0;
+  while (sent < c->out.size()) {
+    const ssize_t n = ::send(c->fd, c->out.data() + sent, c->out.size() - sent,
+                             MSG_DONTWAIT | MSG_NOSIGNAL);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      if (errno == EAGAIN || errno == EWOULDBLOCK) break;
+      if (errno != EPIPE && errno != ECONNRESET) ++counters_.errors;
+      close_client(c);
+      return;
+    }
+    sent += static_cast<std::size_t>(n);
+  }
+  c->out.erase(0, sent);
+  set_want_out(c, !c->out.empty());
+}
+
+void SocketServer::set_want_out(Client* c, bool want) {
+  if (c->want_out == want) return;
+  epoll_event ev{};
+  ev.events = EPOLLIN | EPOLLRDHUP | (want ? EPOLLOUT : 0u);
+  ev.data.fd = c->fd;
+  if (::epoll_ctl(epoll_fd_, EPOLL_CTL_MOD, c->fd, &ev) != 0) {
+    ++counters_.errors;
+    close_client(c);
+    return;
+  }
+  c->want_out = want;
+}
+
+void SocketServer::close_client(Client* c) {
+  if (c->closed) return;
+  c->closed = true;
+  ++counters_.disconnects;
+  if (epoll_fd_ >= 0) ::epoll_ctl(epoll_fd_, EPOLL_CTL_DEL, c->fd, nullptr);
+  ::close(c->fd);
+  c->fd = -1;
+}
+
+void SocketServer::sweep_closed() {
+  std::erase_if(clients_, [](const std::unique_ptr<Client>& c) { return c->closed; });
+}
+
+SocketServer::Client* SocketServer::find_client(int fd) {
+  for (auto& c : clients_) {
+    if (c->fd == fd) return c.get();
+  }
+  return nullptr;
+}
+
+}  // namespace att::io

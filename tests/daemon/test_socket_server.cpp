@@ -1,0 +1,544 @@
+// SocketServer in-process over a real Unix socket: expectations come from
+// proto/socket-protocol.md (line format, classes, field names, limits), the snapshot
+// time base is synthetic (200 Hz loop), and the client side uses plain syscalls.
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <regex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "attitude/flags.hpp"
+#include "socket_server.hpp"
+
+namespace att::io {
+namespace {
+
+using json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+constexpr double kLoopDt = 0.005;  // 200 Hz
+
+AttitudeSnapshot snap(std::uint64_t seq) {
+  AttitudeSnapshot s;
+  s.seq = seq;
+  s.t_s = 1000.0 + static_cast<double>(seq) * kLoopDt;
+  s.dt_s = kLoopDt;
+  s.roll_deg = 1.5;
+  s.pitch_deg = -2.25;
+  s.yaw_deg = 90.125;
+  s.rate_dps = {0.5, -0.25, 3.0};
+  s.accel_g = {0.01, 0.02, -0.99};
+  s.temp_c = 31.5;
+  s.flags = kFlagAccelRejected | kFlagAtRest;
+  s.raw_accel_g = {0.1, 0.2, -1.1};
+  s.raw_gyro_dps = {-1.5, 2.5, 0.75};
+  return s;
+}
+
+int connect_to(const std::string& path) {
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  std::memcpy(addr.sun_path, path.c_str(), path.size());
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
+    ADD_FAILURE() << "connect " << path << ": " << std::strerror(errno);
+  }
+  return fd;
+}
+
+void write_all(int fd, std::string_view data) {
+  while (!data.empty()) {
+    const ssize_t n = ::send(fd, data.data(), data.size(), MSG_NOSIGNAL);
+    if (n <= 0) {
+      ADD_FAILURE() << "send: " << std::strerror(errno);
+      return;
+    }
+    data.remove_prefix(static_cast<std::size_t>(n));
+  }
+}
+
+// Client side of one connection: buffers bytes, hands out whole lines.
+struct Peer {
+  explicit Peer(int fd_in) : fd(fd_in) {}
+  int fd = -1;
+  std::string buf;
+  bool eof = false;
+
+  // Reads what is there now (non-blocking). Returns complete lines.
+  std::vector<std::string> drain() {
+    char tmp[65536];
+    for (;;) {
+      const ssize_t n = ::recv(fd, tmp, sizeof tmp, MSG_DONTWAIT);
+      if (n > 0) {
+        buf.append(tmp, static_cast<std::size_t>(n));
+        continue;
+      }
+      if (n == 0) eof = true;
+      break;
+    }
+    std::vector<std::string> lines;
+    std::size_t nl;
+    while ((nl = buf.find('\n')) != std::string::npos) {
+      lines.push_back(buf.substr(0, nl));
+      buf.erase(0, nl + 1);
+    }
+    return lines;
+  }
+};
+
+class SocketServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/att_io_test_XXXXXX";
+    ASSERT_NE(::mkdtemp(tmpl), nullptr);
+    dir_ = tmpl;
+    params_.path = dir_ + "/attituded.sock";
+  }
+  void TearDown() override {
+    for (auto& p : peers_) {
+      if (p.fd >= 0) ::close(p.fd);
+    }
+    server_.reset();
+    ::unlink(params_.path.c_str());
+    ::rmdir(dir_.c_str());
+  }
+
+  void start(SocketServerCallbacks cb = {}) {
+    server_ = std::make_unique<SocketServer>(params_, std::move(cb));
+    ASSERT_TRUE(server_->ok()) << server_->error();
+  }
+
+  // Connects and returns the peer index; the VERSION line is consumed and checked.
+  std::size_t connect_peer(bool expect_version = true) {
+    peers_.push_back(Peer(connect_to(params_.path)));
+    const std::size_t i = peers_.size() - 1;
+    if (expect_version) {
+      const json v = next(i);
+      EXPECT_EQ(v.value("class", ""), "VERSION");
+    }
+    return i;
+  }
+
+  // Polls the server until peer i has a line (or 2 s pass).
+  json next(std::size_t i) {
+    const auto deadline = Clock::now() + std::chrono::seconds(2);
+    while (Clock::now() < deadline) {
+      server_->poll(1);
+      if (pending_[i].empty()) {
+        for (auto& l : peers_[i].drain()) pending_[i].push_back(std::move(l));
+      }
+      if (!pending_[i].empty()) {
+        std::string line = pending_[i].front();
+        pending_[i].erase(pending_[i].begin());
+        json j = json::parse(line, nullptr, false);
+        EXPECT_FALSE(j.is_discarded()) << "not JSON: " << line;
+        return j;
+      }
+      if (peers_[i].eof) break;
+    }
+    ADD_FAILURE() << "no line for peer " << i;
+    return json{};
+  }
+
+  // Polls until peer i sees EOF (server closed it).
+  bool closed_by_server(std::size_t i) {
+    const auto deadline = Clock::now() + std::chrono::seconds(2);
+    while (Clock::now() < deadline && !peers_[i].eof) {
+      server_->poll(1);
+      for (auto& l : peers_[i].drain()) pending_[i].push_back(std::move(l));
+    }
+    return peers_[i].eof;
+  }
+
+  json command(std::size_t i, std::string_view line) {
+    write_all(peers_[i].fd, std::string(line) + "\n");
+    return next(i);
+  }
+
+  // Runs `seconds` of the 200 Hz loop; returns the lines each peer got, by class.
+  std::vector<std::vector<json>> run(double seconds, std::uint64_t* seq) {
+    std::vector<std::vector<json>> got(peers_.size());
+    const int n = static_cast<int>(seconds / kLoopDt + 0.5);
+    for (int k = 0; k < n; ++k) {
+      server_->on_tick(snap(++*seq));
+      server_->poll(0);
+      collect(&got);
+    }
+    for (int k = 0; k < 5; ++k) {  // let the tail arrive
+      server_->poll(1);
+      collect(&got);
+    }
+    return got;
+  }
+
+  void collect(std::vector<std::vector<json>>* got) {
+    for (std::size_t i = 0; i < peers_.size(); ++i) {
+      for (auto& l : peers_[i].drain()) (*got)[i].push_back(json::parse(l, nullptr, false));
+    }
+  }
+
+  static int count_class(const std::vector<json>& lines, const char* cls) {
+    int n = 0;
+    for (const auto& j : lines) n += (j.is_object() && j.value("class", "") == cls) ? 1 : 0;
+    return n;
+  }
+
+  std::string dir_;
+  SocketServerParams params_;
+  std::unique_ptr<SocketServer> server_;
+  std::vector<Peer> peers_;
+  std::vector<std::string> pending_[8];
+};
+
+TEST_F(SocketServerTest, VersionOnConnect) {
+  start();
+  peers_.push_back(Peer(connect_to(params_.path)));
+  const json v = next(0);
+  EXPECT_EQ(v.at("class"), "VERSION");
+  EXPECT_EQ(v.at("release"), ATT_PROJECT_VERSION);
+  EXPECT_EQ(v.at("proto"), 1);
+  EXPECT_EQ(server_->clients(), 1u);
+  EXPECT_EQ(server_->counters().connects, 1u);
+}
+
+TEST_F(SocketServerTest, SocketFileModeAndRemovalAtStop) {
+  params_.mode = 0600;
+  start();
+  struct stat st {};
+  ASSERT_EQ(::lstat(params_.path.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISSOCK(st.st_mode));
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
+  server_->stop();
+  EXPECT_NE(::lstat(params_.path.c_str(), &st), 0);
+}
+
+TEST_F(SocketServerTest, DefaultModeIs0660) {
+  start();
+  struct stat st {};
+  ASSERT_EQ(::lstat(params_.path.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0660u);
+}
+
+TEST_F(SocketServerTest, StaleSocketIsReplacedLiveOneAndRegularFileAreNot) {
+  {  // a socket file left behind by a dead server
+    const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    std::memcpy(addr.sun_path, params_.path.c_str(), params_.path.size());
+    ASSERT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr), 0);
+    ::close(fd);
+  }
+  start();
+  connect_peer();
+  SocketServer second(params_);  // the first one is alive there
+  EXPECT_FALSE(second.ok());
+  EXPECT_NE(second.error().find("another server"), std::string::npos) << second.error();
+  server_.reset();
+  ASSERT_EQ(::close(::creat(params_.path.c_str(), 0600)), 0);
+  SocketServer third(params_);
+  EXPECT_FALSE(third.ok());
+  EXPECT_NE(third.error().find("not a socket"), std::string::npos) << third.error();
+}
+
+TEST_F(SocketServerTest, AdoptsAListeningFd) {
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  std::memcpy(addr.sun_path, params_.path.c_str(), params_.path.size());
+  ASSERT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr), 0);
+  ASSERT_EQ(::listen(fd, 4), 0);
+  server_ = std::make_unique<SocketServer>(fd, params_);
+  ASSERT_TRUE(server_->ok()) << server_->error();
+  connect_peer();
+  server_->stop();
+  struct stat st {};
+  EXPECT_EQ(::lstat(params_.path.c_str(), &st), 0) << "adopted socket file is systemd's";
+  SocketServer bad(-1, params_);
+  EXPECT_FALSE(bad.ok());
+}
+
+TEST_F(SocketServerTest, GetReturnsTheLatestAttitude) {
+  start();
+  const auto c = connect_peer();
+  const json none = command(c, R"({"cmd":"get"})");
+  EXPECT_EQ(none.at("class"), "ERROR");
+  server_->on_tick(snap(7));
+  const json a = command(c, R"({"cmd":"get"})");
+  const AttitudeSnapshot s = snap(7);
+  EXPECT_EQ(a.at("class"), "ATTITUDE");
+  EXPECT_EQ(a.at("seq"), 7);
+  EXPECT_DOUBLE_EQ(a.at("t").get<double>(), s.t_s);
+  EXPECT_DOUBLE_EQ(a.at("roll").get<double>(), 1.5);
+  EXPECT_DOUBLE_EQ(a.at("pitch").get<double>(), -2.25);
+  EXPECT_DOUBLE_EQ(a.at("yaw").get<double>(), 90.125);
+  EXPECT_EQ(a.at("rate"), json::parse("[0.5,-0.25,3.0]"));
+  EXPECT_EQ(a.at("accel"), json::parse("[0.01,0.02,-0.99]"));
+  EXPECT_DOUBLE_EQ(a.at("temp").get<double>(), 31.5);
+  EXPECT_DOUBLE_EQ(a.at("dt").get<double>(), 0.005);
+  EXPECT_EQ(a.at("flags"), json::parse(R"(["accel_rejected","at_rest"])"));
+}
+
+TEST_F(SocketServerTest, SeveralCommandsInOneWriteAnsweredInOrder) {
+  start();
+  const auto c = connect_peer();
+  server_->on_tick(snap(1));
+  write_all(peers_[c].fd, "{\"cmd\":\"get\"}\n\n{\"cmd\":\"stats\"}\r\n{\"cmd\":\"get\"}\n");
+  EXPECT_EQ(next(c).at("class"), "ATTITUDE");
+  EXPECT_EQ(next(c).at("class"), "STATS");
+  EXPECT_EQ(next(c).at("class"), "ATTITUDE");
+}
+
+TEST_F(SocketServerTest, WatchStreamsAtTheRequestedRateThenStops) {
+  start();
+  const auto c = connect_peer();
+  const json ack = command(c, R"({"cmd":"watch","rate_hz":50})");
+  EXPECT_EQ(ack.at("class"), "WATCH");
+  EXPECT_EQ(ack.at("attitude").at("enable"), true);
+  EXPECT_DOUBLE_EQ(ack.at("attitude").at("rate_hz").get<double>(), 50.0);
+  std::uint64_t seq = 0;
+  auto got = run(4.0, &seq);  // 4 s of loop time at 200 Hz
+  const int n = count_class(got[c], "ATTITUDE");
+  EXPECT_NEAR(n, 200, 20) << "50 Hz for 4 s, +-10 %";
+  // Successive lines are 4 loop ticks apart (decimation by seq/time from the latest).
+  std::vector<std::uint64_t> seqs;
+  for (const auto& j : got[c]) seqs.push_back(j.at("seq").get<std::uint64_t>());
+  for (std::size_t k = 1; k < seqs.size(); ++k) EXPECT_EQ(seqs[k] - seqs[k - 1], 4u);
+
+  EXPECT_EQ(command(c, R"({"cmd":"watch","enable":false})").at("attitude").at("enable"), false);
+  got = run(1.0, &seq);
+  EXPECT_EQ(got[c].size(), 0u);
+}
+
+TEST_F(SocketServerTest, WatchRateIsCappedAtTheLoopRate) {
+  start();
+  const auto c = connect_peer();
+  const json ack = command(c, R"({"cmd":"watch","rate_hz":5000})");
+  EXPECT_DOUBLE_EQ(ack.at("attitude").at("rate_hz").get<double>(), 200.0);
+  std::uint64_t seq = 0;
+  EXPECT_EQ(count_class(run(1.0, &seq)[c], "ATTITUDE"), 200);
+}
+
+TEST_F(SocketServerTest, RawStreamsChipFrameValues) {
+  start();
+  const auto c = connect_peer();
+  EXPECT_EQ(command(c, R"({"cmd":"raw","rate_hz":100})").at("raw").at("enable"), true);
+  std::uint64_t seq = 0;
+  auto got = run(2.0, &seq);
+  EXPECT_NEAR(count_class(got[c], "RAW"), 200, 20);
+  EXPECT_EQ(count_class(got[c], "ATTITUDE"), 0);
+  ASSERT_FALSE(got[c].empty());
+  const json& r = got[c].front();
+  EXPECT_EQ(r.at("accel"), json::parse("[0.1,0.2,-1.1]"));
+  EXPECT_EQ(r.at("gyro"), json::parse("[-1.5,2.5,0.75]"));
+  EXPECT_DOUBLE_EQ(r.at("temp").get<double>(), 31.5);
+  EXPECT_TRUE(r.contains("t"));
+  EXPECT_TRUE(r.contains("seq"));
+
+  // No rate: every sample, none lost.
+  command(c, R"({"cmd":"raw"})");
+  got = run(1.0, &seq);
+  EXPECT_EQ(count_class(got[c], "RAW"), 200);
+  command(c, R"({"cmd":"raw","enable":false})");
+  EXPECT_EQ(run(0.5, &seq)[c].size(), 0u);
+}
+
+TEST_F(SocketServerTest, StatsCarriesSectionsAndClientCounters) {
+  start();
+  server_->add_stats_section("loop", [] { return json{{"rate_hz", 200.0}, {"overruns", 3}}; });
+  server_->add_stats_section("can", [] { return json{{"state", "down"}}; });
+  const auto c = connect_peer();
+  connect_peer();
+  const json s = command(c, R"({"cmd":"stats"})");
+  EXPECT_EQ(s.at("class"), "STATS");
+  EXPECT_EQ(s.at("loop").at("overruns"), 3);
+  EXPECT_EQ(s.at("can").at("state"), "down");
+  const json& sock = s.at("socket");
+  EXPECT_EQ(sock.at("clients"), 2);
+  EXPECT_EQ(sock.at("connects"), 2);
+  EXPECT_EQ(sock.at("dropped_messages"), 0);
+  EXPECT_EQ(sock.at("errors"), 0);
+}
+
+TEST_F(SocketServerTest, ThrowingStatsSectionIsAnErrorNotACrash) {
+  start();
+  server_->add_stats_section("bad", []() -> json { throw std::runtime_error("boom"); });
+  const auto c = connect_peer();
+  const json e = command(c, R"({"cmd":"stats"})");
+  EXPECT_EQ(e.at("class"), "ERROR");
+  EXPECT_EQ(command(c, R"({"cmd":"watch","enable":false})").at("class"), "WATCH");
+}
+
+TEST_F(SocketServerTest, ReloadOkAndError) {
+  int calls = 0;
+  ReloadResult next_result{true, ""};
+  SocketServerCallbacks cb;
+  cb.reload = [&] {
+    ++calls;
+    return next_result;
+  };
+  start(cb);
+  const auto c = connect_peer();
+  const json ok = command(c, R"({"cmd":"reload"})");
+  EXPECT_EQ(ok.at("class"), "RELOAD");
+  EXPECT_EQ(ok.at("ok"), true);
+  next_result = ReloadResult{false, "attituded.toml:3: filter.tau_s: must be > 0"};
+  const json bad = command(c, R"({"cmd":"reload"})");
+  EXPECT_EQ(bad.at("class"), "ERROR");
+  EXPECT_EQ(bad.at("message"), "attituded.toml:3: filter.tau_s: must be > 0");
+  EXPECT_EQ(calls, 2);
+}
+
+TEST_F(SocketServerTest, ReloadWithoutCallbackIsAnError) {
+  start();
+  const auto c = connect_peer();
+  EXPECT_EQ(command(c, R"({"cmd":"reload"})").at("class"), "ERROR");
+}
+
+TEST_F(SocketServerTest, InvalidJsonAndUnknownCommandKeepTheConnection) {
+  start();
+  const auto c = connect_peer();
+  const json e1 = command(c, "this is not json");
+  EXPECT_EQ(e1.at("class"), "ERROR");
+  EXPECT_TRUE(e1.at("message").is_string());
+  const json e2 = command(c, R"({"cmd":"launch"})");
+  EXPECT_EQ(e2.at("class"), "ERROR");
+  EXPECT_NE(e2.at("message").get<std::string>().find("launch"), std::string::npos);
+  server_->on_tick(snap(3));
+  EXPECT_EQ(command(c, R"({"cmd":"get"})").at("class"), "ATTITUDE");
+  EXPECT_EQ(server_->counters().errors, 2u);
+  EXPECT_EQ(server_->clients(), 1u);
+}
+
+TEST_F(SocketServerTest, LineOf4KiBIsServedLongerOneClosesAfterError) {
+  start();
+  const auto c = connect_peer();
+  server_->on_tick(snap(1));
+  std::string line = R"({"cmd":"get"})";
+  line.append(4096 - line.size(), ' ');  // exactly 4 KiB without the '\n'
+  EXPECT_EQ(command(c, line).at("class"), "ATTITUDE");
+
+  write_all(peers_[c].fd, std::string(5000, 'x'));  // no newline at all
+  const json e = next(c);
+  EXPECT_EQ(e.at("class"), "ERROR");
+  EXPECT_TRUE(closed_by_server(c));
+  EXPECT_EQ(server_->clients(), 0u);
+  EXPECT_EQ(server_->counters().overlong_lines, 1u);
+}
+
+TEST_F(SocketServerTest, ClientsBeyondMaxClientsGetErrorAndAreClosed) {
+  params_.max_clients = 2;
+  start();
+  const auto a = connect_peer();
+  const auto b = connect_peer();
+  const auto c = connect_peer(/*expect_version=*/false);
+  const json e = next(c);
+  EXPECT_EQ(e.at("class"), "ERROR");
+  EXPECT_TRUE(closed_by_server(c));
+  EXPECT_EQ(server_->clients(), 2u);
+  EXPECT_EQ(server_->counters().rejected, 1u);
+  server_->on_tick(snap(1));
+  EXPECT_EQ(command(a, R"({"cmd":"get"})").at("class"), "ATTITUDE");
+  EXPECT_EQ(command(b, R"({"cmd":"get"})").at("class"), "ATTITUDE");
+  // A slot frees up when a client leaves.
+  ::close(peers_[a].fd);
+  peers_[a].fd = -1;
+  for (int k = 0; k < 5; ++k) server_->poll(1);
+  EXPECT_EQ(server_->clients(), 1u);
+  connect_peer();
+  EXPECT_EQ(server_->clients(), 2u);
+}
+
+TEST_F(SocketServerTest, ClientThatNeverReadsLosesMessagesOthersDoNot) {
+  params_.send_buffer_bytes = 16 * 1024;
+  start();
+  const auto slow = connect_peer();
+  const auto fast = connect_peer();
+  command(slow, R"({"cmd":"raw"})");  // every sample
+  command(fast, R"({"cmd":"raw"})");
+  // From here the slow peer never reads. Kernel buffer + 16 KiB backlog fill up.
+  std::vector<json> fast_lines;
+  constexpr int kTicks = 20000;
+  const auto t0 = Clock::now();
+  std::uint64_t seq = 0;
+  for (int k = 0; k < kTicks; ++k) {
+    server_->on_tick(snap(++seq));
+    server_->poll(0);
+    for (auto& l : peers_[fast].drain()) fast_lines.push_back(json::parse(l, nullptr, false));
+  }
+  for (int k = 0; k < 20; ++k) {
+    server_->poll(1);
+    for (auto& l : peers_[fast].drain()) fast_lines.push_back(json::parse(l, nullptr, false));
+  }
+  EXPECT_LT(Clock::now() - t0, std::chrono::seconds(20)) << "server must never block";
+  EXPECT_EQ(count_class(fast_lines, "RAW"), kTicks);
+  EXPECT_GT(server_->counters().dropped_messages, 0u);
+
+  const json s = command(fast, R"({"cmd":"stats"})");
+  const json& per = s.at("socket").at("per_client");
+  ASSERT_EQ(per.size(), 2u);
+  EXPECT_GT(per.at(0).at("dropped").get<std::uint64_t>(), 0u);  // slow connected first
+  EXPECT_EQ(per.at(1).at("dropped"), 0);
+  EXPECT_LE(per.at(0).at("backlog_bytes").get<std::size_t>(), params_.send_buffer_bytes);
+  EXPECT_EQ(s.at("socket").at("dropped_messages"), per.at(0).at("dropped"));
+}
+
+TEST_F(SocketServerTest, HalfJsonThenCloseJustCloses) {
+  start();
+  const auto c = connect_peer();
+  write_all(peers_[c].fd, R"({"cmd":"ge)");
+  ::close(peers_[c].fd);
+  peers_[c].fd = -1;
+  for (int k = 0; k < 10 && server_->clients() > 0; ++k) server_->poll(5);
+  EXPECT_EQ(server_->clients(), 0u);
+  EXPECT_EQ(server_->counters().errors, 0u);
+  EXPECT_EQ(server_->counters().disconnects, 1u);
+  const auto d = connect_peer();  // the server carries on
+  server_->on_tick(snap(1));
+  EXPECT_EQ(command(d, R"({"cmd":"get"})").at("class"), "ATTITUDE");
+}
+
+TEST(SocketLines, ProtocolLinesAreSingleLineJson) {
+  AttitudeSnapshot s;
+  s.flags = 0xFFFFFFFFu;
+  for (const std::string& l : {version_line(), attitude_line(s), raw_line(s), error_line("a\nb")}) {
+    EXPECT_EQ(l.find('\n'), std::string::npos) << l;
+    EXPECT_FALSE(json::parse(l, nullptr, false).is_discarded()) << l;
+  }
+  const json a = json::parse(attitude_line(s));
+  EXPECT_EQ(a.at("flags").size(), std::size(kFlagNames));  // unknown bits are not named
+}
+
+// The flag table of proto/socket-protocol.md ("| bit | `name` |") names the same bits
+// as att::kFlagNames, the names the server sends.
+TEST(SocketLines, ProtocolDocFlagTableMatchesTheFlags) {
+  std::ifstream in(ATT_PROTO_DOC);
+  ASSERT_TRUE(in) << ATT_PROTO_DOC;
+  std::vector<std::pair<int, std::string>> rows;
+  const std::regex row(R"(^\| (\d+) \| `([a-z_]+)` \|)");
+  for (std::string line; std::getline(in, line);) {
+    std::smatch m;
+    if (std::regex_search(line, m, row)) rows.emplace_back(std::stoi(m[1]), m[2]);
+  }
+  ASSERT_EQ(rows.size(), std::size(kFlagNames));
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(1u << rows[i].first, kFlagNames[i].bit);
+    EXPECT_EQ(rows[i].second, kFlagNames[i].name);
+    AttitudeSnapshot s;
+    s.flags = kFlagNames[i].bit;
+    EXPECT_EQ(json::parse(attitude_line(s)).at("flags"), json::array({rows[i].second}));
+  }
+}
+
+}  // namespace
+}  // namespace att::io
