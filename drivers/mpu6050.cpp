@@ -264,9 +264,12 @@ void Mpu6050::track_stuck(const std::array<std::uint8_t, mpu6050::kBurstBytes>& 
 
 // Round-robin: one table register per good read, so a chip that reset itself
 // (brown-out: registers back to defaults, asleep) is noticed within table-size reads.
-void Mpu6050::check_one_register(double now_s, Mpu6050Reading* out) {
-  const Mpu6050ConfigEntry& e = table_[check_index_];
-  check_index_ = (check_index_ + 1) % table_size_;
+// An all-zero burst is what a sleeping chip returns after a reset, so it checks
+// PWR_MGMT_1 (table entry 0) at once instead, out of turn.
+void Mpu6050::check_one_register(double now_s, bool all_zero, Mpu6050Reading* out) {
+  std::size_t index = all_zero ? 0 : check_index_;
+  if (!all_zero) check_index_ = (check_index_ + 1) % table_size_;
+  const Mpu6050ConfigEntry& e = table_[index];
   std::uint8_t got = 0;
   if (count(bus_.read_block(addr(e.reg), &got, 1))) return;  // counted; retried next round
   ++counters_.config_checks;
@@ -321,7 +324,8 @@ Mpu6050Reading Mpu6050::read() {
   } else {
     flags_ &= ~static_cast<std::uint32_t>(kFlagSaturated);
   }
-  check_one_register(t_s, &out);
+  bool all_zero = std::all_of(bytes.begin(), bytes.end(), [](std::uint8_t b) { return b == 0; });
+  check_one_register(t_s, all_zero, &out);
   if (out.status == ReadStatus::ok) ++counters_.samples;
   out.flags = flags_;
   return out;

@@ -14,6 +14,12 @@
 // verify, ~10 single-register transfers) takes about 1-2 ms at 400 kHz. A failed step
 // goes back to reset_pending and waits a back-off (10 ms, doubling up to 1 s) on the
 // injected clock before the next attempt.
+//
+// Health checks per good read: one configuration register is read back (round-robin),
+// or PWR_MGMT_1 at once when the burst is all zeros (a chip asleep after a reset);
+// a mismatch drops that sample and re-initialises. Identical bursts stuck_after times
+// in a row raise stuck_data; an axis at -32768/32767 raises saturated. Both flags are
+// carried on delivered samples; the daemon decides what to do with them.
 #include <array>
 #include <cstdint>
 #include <span>
@@ -132,7 +138,7 @@ class Mpu6050 {
   Step step_verify();
   void step_failed(double now_s);
   void enter_running();
-  void check_one_register(double now_s, Mpu6050Reading* out);
+  void check_one_register(double now_s, bool all_zero, Mpu6050Reading* out);
   void track_stuck(const std::array<std::uint8_t, mpu6050::kBurstBytes>& bytes);
   void set_error(const char* fmt, ...) __attribute__((format(printf, 2, 3)));
   void set_bus_error(const BusError& e);

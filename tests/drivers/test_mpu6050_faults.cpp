@@ -161,6 +161,9 @@ TEST(Mpu6050Faults, GivenChipResetMidRun_ThenRoundRobinNoticesWithinTableSizeCyc
   EXPECT_EQ(rig.chip.counters().resets_injected, 1u);
   ASSERT_TRUE(noticed);
   EXPECT_LE(cycles, static_cast<int>(configured.size()));
+  // A chip asleep after its reset returns an all-zero burst; that sample is not
+  // delivered: the very first read after the reset is already refused.
+  EXPECT_EQ(cycles, 1);
   EXPECT_EQ(rig.driver.counters().config_mismatches, 1u);
   EXPECT_NE(rig.driver.flags() & kFlagSensorFault, 0u);
   EXPECT_TRUE(contains(rig.driver.last_error(), "changed")) << rig.driver.last_error();
@@ -176,6 +179,38 @@ TEST(Mpu6050Faults, GivenChipResetMidRun_ThenRoundRobinNoticesWithinTableSizeCyc
   EXPECT_NEAR(r.sample.accel_g.z(), 1.0, 0.05);  // awake and configured again
   EXPECT_EQ(rig.chip.peek(kPwrMgmt1), 0x01);
   EXPECT_EQ(rig.driver.counters().recoveries, 1u);
+}
+
+TEST(Mpu6050Faults, GivenRegisterChangedBehindDriversBack_ThenRoundRobinFindsItInTableCycles) {
+  Rig rig(noisy_scenario());  // default dps2000: GYRO_CONFIG 0x18
+  started(rig);
+  std::size_t table_registers = 0;
+  {
+    const auto& log = rig.chip.log();
+    auto who = std::find_if(log.begin(), log.end(),
+                            [](const sim::Transfer& t) { return !t.write && t.reg == kWhoAmI; });
+    std::set<std::uint8_t> regs;
+    for (auto it = who; it != log.end(); ++it) {
+      if (it->write) regs.insert(it->reg);
+    }
+    table_registers = regs.size();
+  }
+  for (int i = 0; i < 13; ++i) ASSERT_EQ(rig.step().status, ReadStatus::ok);
+  // A glitch puts the gyro back to +-250 deg/s; the data stays non-zero.
+  ASSERT_TRUE(rig.chip.write_reg(0x1B, 0x00).ok());
+  std::size_t cycles = 0;
+  bool noticed = false;
+  while (cycles < 3 * table_registers && !noticed) {
+    ++cycles;
+    noticed = rig.step().status == ReadStatus::reinitialising;
+  }
+  ASSERT_TRUE(noticed);
+  EXPECT_LE(cycles, table_registers);
+  EXPECT_TRUE(contains(rig.driver.last_error(), "GYRO_CONFIG (0x1B) changed: expected 0x18 read 0x00"))
+      << rig.driver.last_error();
+  for (int i = 0; i < 60; ++i) rig.step();
+  EXPECT_EQ(rig.chip.peek(0x1B), 0x18);
+  EXPECT_EQ(rig.step().status, ReadStatus::ok);
 }
 
 TEST(Mpu6050Faults, GivenFrozenData_ThenStuckAfterMIdenticalBurstsAndClearsAfter) {
