@@ -22,6 +22,21 @@
 
 namespace att::io {
 
+// ThreadSanitizer does not model std::atomic_thread_fence. Under TSan the seqlock uses
+// release stores / acquire loads on the payload words instead of the fences (stronger
+// and equally correct), so TSan sees every happens-before edge it needs.
+#if defined(__SANITIZE_THREAD__)
+inline constexpr bool kSeqLockFences = false;
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+inline constexpr bool kSeqLockFences = false;
+#else
+inline constexpr bool kSeqLockFences = true;
+#endif
+#else
+inline constexpr bool kSeqLockFences = true;
+#endif
+
 struct AttitudeSnapshot {
   std::uint64_t seq = 0;    // +1 per loop tick published (0 = nothing published yet)
   double t_s = 0.0;         // sample timestamp, CLOCK_MONOTONIC, s
@@ -48,14 +63,14 @@ class AtomicWords {
   static_assert(std::is_trivially_copyable_v<T>, "payload must be trivially copyable");
 
  public:
-  void store(const T& value) {
+  void store(const T& value, std::memory_order order = std::memory_order_relaxed) {
     std::array<std::uint64_t, kWordsOf<T>> buf{};
     std::memcpy(buf.data(), static_cast<const void*>(&value), sizeof(T));
-    for (std::size_t i = 0; i < buf.size(); ++i) words_[i].store(buf[i], std::memory_order_relaxed);
+    for (std::size_t i = 0; i < buf.size(); ++i) words_[i].store(buf[i], order);
   }
-  T load() const {
+  T load(std::memory_order order = std::memory_order_relaxed) const {
     std::array<std::uint64_t, kWordsOf<T>> buf{};
-    for (std::size_t i = 0; i < buf.size(); ++i) buf[i] = words_[i].load(std::memory_order_relaxed);
+    for (std::size_t i = 0; i < buf.size(); ++i) buf[i] = words_[i].load(order);
     T value;
     std::memcpy(static_cast<void*>(&value), buf.data(), sizeof(T));
     return value;
@@ -76,8 +91,12 @@ class SeqLock {
   void write(const T& value) {
     const std::uint64_t s = seq_.load(std::memory_order_relaxed);
     seq_.store(s + 1, std::memory_order_relaxed);  // odd: write in progress
-    std::atomic_thread_fence(std::memory_order_release);
-    words_.store(value);
+    if constexpr (kSeqLockFences) {
+      std::atomic_thread_fence(std::memory_order_release);
+      words_.store(value, std::memory_order_relaxed);
+    } else {
+      words_.store(value, std::memory_order_release);
+    }
     seq_.store(s + 2, std::memory_order_release);
   }
 
@@ -86,8 +105,13 @@ class SeqLock {
     for (;;) {
       const std::uint64_t s1 = seq_.load(std::memory_order_acquire);
       if ((s1 & 1u) != 0) continue;
-      T value = words_.load();
-      std::atomic_thread_fence(std::memory_order_acquire);
+      T value;
+      if constexpr (kSeqLockFences) {
+        value = words_.load(std::memory_order_relaxed);
+        std::atomic_thread_fence(std::memory_order_acquire);
+      } else {
+        value = words_.load(std::memory_order_acquire);
+      }
       if (seq_.load(std::memory_order_relaxed) == s1) return value;
     }
   }

@@ -52,24 +52,30 @@ TEST(SeqLock, NoTornReadsUnderConcurrentWriter) {
   SeqLock<AttitudeSnapshot> lock;
   lock.write(pattern(1));
   std::atomic<bool> stop{false};
-  constexpr std::uint64_t kWrites = 200000;
+  std::atomic<std::uint64_t> reads{0};
+  constexpr std::uint64_t kMinWrites = 200000, kMinReads = 50000;
+  std::uint64_t last_written = 1;
+  // The writer keeps going until the reader has overlapped it for kMinReads reads.
   std::thread writer([&] {
-    for (std::uint64_t n = 2; n <= kWrites; ++n) lock.write(pattern(n));
+    for (std::uint64_t n = 2; n <= kMinWrites || reads.load() < kMinReads; ++n) {
+      lock.write(pattern(n));
+      last_written = n;
+    }
     stop.store(true);
   });
-  std::uint64_t reads = 0, torn = 0, last_seq = 0, backwards = 0;
+  std::uint64_t torn = 0, last_seq = 0, backwards = 0;
   while (!stop.load()) {
     const AttitudeSnapshot s = lock.read();
-    ++reads;
+    reads.fetch_add(1);
     if (!consistent(s)) ++torn;
     if (s.seq < last_seq) ++backwards;
     last_seq = s.seq;
   }
   writer.join();
-  EXPECT_GT(reads, 0u);
+  EXPECT_GE(reads.load(), kMinReads);
   EXPECT_EQ(torn, 0u);
   EXPECT_EQ(backwards, 0u);
-  EXPECT_EQ(lock.read().seq, kWrites);
+  EXPECT_EQ(lock.read().seq, last_written);
 }
 
 TEST(SpscRing, KeepsOrderAndCountsOverruns) {
