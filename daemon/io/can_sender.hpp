@@ -73,7 +73,8 @@ class CanSender {
   using LogFn = std::function<void(std::string_view)>;
 
   // `ops` defaults to linux_can_socket_ops() and must outlive the sender. Opens
-  // nothing until the first poll().
+  // nothing until the first poll(). A base_id beyond 0x7FD is logged (IDs get masked);
+  // the config parser should reject it first.
   explicit CanSender(const CanSenderParams& params, LogFn log = {}, CanSocketOps* ops = nullptr);
   ~CanSender();
   CanSender(const CanSender&) = delete;

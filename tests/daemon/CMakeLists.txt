@@ -13,6 +13,6 @@ target_compile_definitions(test_io PRIVATE
   ATT_DBC_FILE="${PROJECT_SOURCE_DIR}/proto/attituded.dbc"
   ATT_PROTO_DOC="${PROJECT_SOURCE_DIR}/proto/socket-protocol.md"
   ATT_PROJECT_VERSION="${PROJECT_VERSION}")
-gtest_discover_tests(test_io DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "daemon;unit")
+gtest_discover_tests(test_io DISCOVERY_TIMEOUT 30 PROPERTIES LABELS io)
 
 # --- integration tests (attituded binary) ---------------------------------------------

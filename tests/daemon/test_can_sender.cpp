@@ -175,6 +175,19 @@ TEST(CanSender, OtherErrorsAreCountedNotFatal) {
   EXPECT_EQ(sender.state(), CanLinkState::up);
 }
 
+TEST(CanSender, OutOfRangeBaseIdIsReported) {
+  FakeSocket sock;
+  CanSenderParams p;
+  p.base_id = 0x7FF;
+  int warnings = 0;
+  CanSender sender(p, [&](std::string_view) { ++warnings; }, &sock);
+  EXPECT_EQ(warnings, 1);
+  CanSenderParams good;
+  good.base_id = 0x7FD;
+  CanSender ok(good, [&](std::string_view) { ++warnings; }, &sock);
+  EXPECT_EQ(warnings, 1);
+}
+
 // The real socket calls. This kernel has no CAN (and no can0): socket() or
 // if_nametoindex fails, which must be a reported, counted down state.
 TEST(CanSenderLinux, NoCanInterfaceHereIsADownStateNotACrash) {
