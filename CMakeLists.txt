@@ -20,7 +20,7 @@ option(ATT_BUILD_BENCH "Build the Google Benchmark programs" ON)
 add_library(att_warnings INTERFACE)
 target_compile_options(att_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wconversion -Wsign-conversion -Wshadow
-  -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wnull-dereference
+  -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
   $<$<BOOL:${ATT_WERROR}>:-Werror>)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -61,6 +61,17 @@ void read_signs(TomlSection& s, const std::string& key, Vec3* out) {
   *out = Vec3(static_cast<double>(v[0]), static_cast<double>(v[1]), static_cast<double>(v[2]));
 }
 
+void read_sim_faults(TomlSection s, SimFaults* f) {
+  s.get_double("error_probability", 0.0, 1.0, &f->error_probability);
+  get_int_as(s, "error_every_k", 0, INT64_MAX, &f->error_every_k);
+  s.get_double_list("absent", 0.0, 1e9, 2, 2, &f->absent);
+  s.get_double_list("stuck", 0.0, 1e9, 2, 2, &f->stuck);
+  s.get_double_list("reset_at", 0.0, 1e9, 1, 64, &f->reset_at);
+  s.get_double_list("block", 0.0, 1e9, 2, 2, &f->block);
+  get_int_as(s, "whoami", 0, 255, &f->whoami);
+  s.finish();
+}
+
 void read_sim(TomlSection s, SimConfig* c) {
   s.get_string("scenario", &c->scenario, {"rest", "tilt", "ramp", "replay"});
   s.get_string("replay_file", &c->replay_file);
@@ -75,6 +86,7 @@ void read_sim(TomlSection s, SimConfig* c) {
   s.get_double("gyro_noise_dps_rthz", 0, 10, &c->gyro_noise_dps_rthz);
   s.get_double("accel_noise_g_rthz", 0, 1, &c->accel_noise_g_rthz);
   get_int_as(s, "seed", 0, INT64_MAX, &c->seed);
+  read_sim_faults(s.sub("faults"), &c->faults);
   s.finish();
   if (c->scenario == "replay" && c->replay_file.empty())
     s.error(nullptr, "replay_file", "required when scenario = \"replay\"");

@@ -12,6 +12,17 @@
 
 namespace att {
 
+// Faults the simulator injects ([sensor.sim.faults]); times in s since daemon start.
+struct SimFaults {
+  double error_probability = 0.0;     // each transfer fails (EREMOTEIO) with this probability
+  std::uint64_t error_every_k = 0;    // every k-th transfer fails; 0 = off
+  std::vector<double> absent;         // [from, to]: chip gone (ENXIO)
+  std::vector<double> stuck;          // [from, to]: data registers frozen
+  std::vector<double> reset_at;       // chip resets (registers to defaults) at these times
+  std::vector<double> block;          // [at, duration]: one transfer blocks this long
+  int whoami = 0x68;                  // WHO_AM_I the simulated chip answers with
+};
+
 struct SimConfig {
   // Scenario of the simulated MPU-6050 (sensor.driver = "sim"), see [sensor.sim].
   std::string scenario = "tilt";   // "rest", "tilt" (slow scripted tilt), "ramp", "replay"
@@ -27,6 +38,7 @@ struct SimConfig {
   double gyro_noise_dps_rthz = 0.005;  // gyro noise density, deg/s/sqrt(Hz)
   double accel_noise_g_rthz = 0.0004;  // accel noise density, g/sqrt(Hz)
   std::uint64_t seed = 1;            // noise RNG seed
+  SimFaults faults;
 };
 
 struct SensorConfig {

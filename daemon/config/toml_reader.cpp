@@ -130,6 +130,29 @@ bool TomlSection::get_int_list(const std::string& key, long long lo, long long h
   return true;
 }
 
+bool TomlSection::get_double_list(const std::string& key, double lo, double hi, std::size_t min_n,
+                                  std::size_t max_n, std::vector<double>* out) {
+  const toml::node* n = lookup(key);
+  if (!n) return false;
+  const auto* arr = n->as_array();
+  if (!arr || arr->size() < min_n || arr->size() > max_n) {
+    error(n, key, "expected an array of " + std::to_string(min_n) +
+                      (min_n == max_n ? "" : " to " + std::to_string(max_n)) + " numbers");
+    return false;
+  }
+  std::vector<double> v;
+  for (const auto& e : *arr) {
+    const auto x = e.value<double>();
+    if (!x || !std::isfinite(*x) || *x < lo || *x > hi) {
+      error(&e, key, "elements must be numbers in [" + fmt(lo) + ", " + fmt(hi) + "]");
+      return false;
+    }
+    v.push_back(*x);
+  }
+  *out = std::move(v);
+  return true;
+}
+
 TomlSection TomlSection::sub(const std::string& key) {
   used_.insert(key);  // a table, not a key of its own: not listed in known_keys
   const toml::node* n = table_ ? table_->get(key) : nullptr;

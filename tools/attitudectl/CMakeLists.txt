@@ -1,5 +1,6 @@
 find_package(CLI11 REQUIRED)
-add_executable(attitudectl main.cpp cmd_replay.cpp plot.cpp)
+find_package(nlohmann_json 3.11 REQUIRED)
+add_executable(attitudectl main.cpp cmd_replay.cpp cmd_client.cpp client.cpp plot.cpp)
 target_compile_definitions(attitudectl PRIVATE ATT_VERSION="${PROJECT_VERSION}")
-target_link_libraries(attitudectl PRIVATE att_config CLI11::CLI11 att_warnings)
+target_link_libraries(attitudectl PRIVATE att_config nlohmann_json::nlohmann_json CLI11::CLI11 att_warnings)
 install(TARGETS attitudectl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -16,7 +16,33 @@ int main(int argc, char** argv) {
   r->add_option("--config,-c", replay.config, "attituded.toml (only [filter], [sensor], [tempcal] used)");
   r->add_option("--plot", replay.plot, "write a PNG: accel-only angle against the filter output");
 
-  CLI11_PARSE(app, argc, argv);
+  att::ctl::ClientOptions client;
+  app.add_option("--socket,-s", client.socket, "attituded's Unix socket")->capture_default_str();
+  app.add_flag("--json", client.json, "print the protocol's JSON lines");
+  auto* get = app.add_subcommand("get", "print the current attitude once");
+  auto* stats = app.add_subcommand("stats", "loop timing, sensor health, CAN and client counters");
+  auto* reload = app.add_subcommand("reload", "reload the tempcal file and filter settings");
+  att::ctl::StreamOptions watch_opt, raw_opt;
+  auto* watch = app.add_subcommand("watch", "stream attitude (one updating line on a terminal)");
+  auto* raw = app.add_subcommand("raw", "stream raw chip-frame samples (uncompensated)");
+  for (auto [sub, opt] : {std::pair{watch, &watch_opt}, std::pair{raw, &raw_opt}}) {
+    sub->add_option("--rate,-r", opt->rate_hz, "messages per second (up to the loop rate)")
+        ->capture_default_str()->check(CLI::Range(0.1, 1000.0));
+    sub->add_option("--count,-n", opt->count, "stop after N messages");
+    sub->add_option("--duration,-d", opt->duration_s, "stop after S seconds");
+  }
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : att::ctl::kExitUsage;
+  }
   if (app.got_subcommand(r)) return att::ctl::run_replay(replay);
+  if (app.got_subcommand(get)) return att::ctl::run_get(client);
+  if (app.got_subcommand(stats)) return att::ctl::run_stats(client);
+  if (app.got_subcommand(reload)) return att::ctl::run_reload(client);
+  if (app.got_subcommand(watch)) return att::ctl::run_stream(client, watch_opt, false);
+  if (app.got_subcommand(raw)) return att::ctl::run_stream(client, raw_opt, true);
   return 2;
 }

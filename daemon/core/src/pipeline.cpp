@@ -1,6 +1,7 @@
 #include "attitude/pipeline.hpp"
 
 #include <cmath>
+#include <utility>
 
 namespace att {
 
@@ -9,6 +10,11 @@ Pipeline::Pipeline(const PipelineParams& params) : params_(params), filter_(para
 void Pipeline::reload(const PipelineParams& params) {
   params_ = params;
   filter_.set_params(params.filter);
+}
+
+void Pipeline::swap_params(PipelineParams& params) {
+  std::swap(params_, params);
+  filter_.set_params(params_.filter);
 }
 
 PipelineOutput Pipeline::step(const ImuSample& chip) {

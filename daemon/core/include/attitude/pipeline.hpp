@@ -45,6 +45,9 @@ class Pipeline {
   explicit Pipeline(const PipelineParams& params);
   // Swap compensation and filter settings; attitude state is kept.
   void reload(const PipelineParams& params);
+  // The same, by swapping: *params receives the old parameters. Allocation-free, for
+  // the real-time loop (the caller frees the old ones elsewhere).
+  void swap_params(PipelineParams& params);
   PipelineOutput step(const ImuSample& chip);
   const PipelineCounters& counters() const { return counters_; }
   const PipelineParams& params() const { return params_; }

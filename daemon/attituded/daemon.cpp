@@ -1,0 +1,387 @@
+#include "daemon.hpp"
+
+#include <signal.h>
+#include <sys/epoll.h>
+#include <sys/eventfd.h>
+#include <sys/mman.h>
+#include <sys/signalfd.h>
+#include <sys/timerfd.h>
+#include <systemd/sd-daemon.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "can_sender.hpp"
+#include "log.hpp"
+#include "replay.hpp"
+#include "rt_loop.hpp"
+#include "sensor_stack.hpp"
+#include "socket_server.hpp"
+
+namespace att {
+namespace {
+
+using nlohmann::json;
+
+double mono_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+json flag_names(std::uint32_t flags) {
+  json a = json::array();
+  for (const auto& f : kFlagNames)
+    if (flags & f.bit) a.push_back(std::string(f.name));
+  return a;
+}
+
+json loop_json(const LoopStats& s) {
+  const auto& l = s.latency;
+  const bool any_dt = s.dt_s.n > 0;
+  return {
+      {"rate_hz", s.rate_hz},
+      {"ticks", s.ticks},
+      {"overruns", s.overruns},
+      {"late_wakeups", s.late_wakeups},
+      {"samples", s.samples},
+      {"sensor_errors", s.sensor_errors},
+      {"reloads", s.reloads},
+      {"stream_overruns", s.raw_ring_full},
+      {"latency_us",
+       {{"min", l.count ? l.min_s * 1e6 : 0.0},
+        {"mean", l.mean_s() * 1e6},
+        {"p50", l.quantile_s(0.50) * 1e6},
+        {"p99", l.quantile_s(0.99) * 1e6},
+        {"max", l.max_s * 1e6}}},
+      {"dt_s",
+       {{"min", any_dt ? s.dt_s.min : 0.0},
+        {"mean", s.dt_s.mean},
+        {"max", any_dt ? s.dt_s.max : 0.0},
+        {"std", s.dt_s.stddev()}}},
+  };
+}
+
+json sensor_json(const LoopStats& s, const std::string& driver) {
+  const auto& c = s.sensor;
+  return {
+      {"driver", driver},
+      {"state", std::string(state_name(static_cast<Mpu6050::State>(s.sensor_state)))},
+      {"flags", flag_names(s.sensor_flags)},
+      {"reads", c.reads},
+      {"samples", c.samples},
+      {"read_errors", c.read_errors},
+      {"i2c_errors", c.i2c_errors},
+      {"consecutive_errors", c.consecutive_errors},
+      {"faults", c.faults},
+      {"reinits", c.reinits},
+      {"recoveries", c.recoveries},
+      {"config_checks", c.config_checks},
+      {"config_mismatches", c.config_mismatches},
+      {"verify_failures", c.verify_failures},
+      {"whoami_mismatches", c.whoami_mismatches},
+      {"stuck_events", c.stuck_events},
+      {"saturated_samples", c.saturated_samples},
+  };
+}
+
+json pipeline_json(const LoopStats& s) {
+  const auto& p = s.pipeline;
+  return {{"accepted", p.accepted},
+          {"rejected_non_finite", p.rejected_non_finite},
+          {"rejected_dt", p.rejected_dt},
+          {"accel_rejected", p.accel_rejected},
+          {"temp_clamped", p.temp_clamped}};
+}
+
+// Tempcal state as loaded: what the daemon compensates with.
+struct TempcalState {
+  std::string file;   // resolved path, "" = none configured
+  bool loaded = false;
+  std::string error;  // why the configured file is not in use
+};
+
+struct Daemon {
+  Config cfg;
+  std::string config_path;
+  std::unique_ptr<SensorStack> sensor;
+  std::unique_ptr<Pipeline> pipeline;
+  std::unique_ptr<io::Handoff> handoff;
+  std::unique_ptr<RtLoop> loop;
+  std::unique_ptr<io::SocketServer> server;
+  std::unique_ptr<io::CanSender> can;
+  TempcalState tempcal;
+  int epfd = -1, sigfd = -1, timerfd = -1;
+  std::uint64_t last_beat = 0;
+  double watchdog_interval_s = 0.0;  // 0 = no watchdog
+  double next_watchdog_s = 0.0;
+  double next_status_s = 0.0;
+
+  // Builds pipeline parameters from a config; a configured but bad tempcal file is
+  // reported in *state and the pipeline runs without compensation, flagged.
+  PipelineParams params_for(const Config& c, TempcalState* state) {
+    Tempcal cal;
+    state->file = resolve_config_path(c.source, c.tempcal.file);
+    state->error.clear();
+    state->loaded = load_configured_tempcal(c, &cal, &state->error) && cal.any();
+    const bool invalid = !c.tempcal.file.empty() && !state->error.empty();
+    return pipeline_params(c, cal, invalid);
+  }
+
+  io::ReloadResult reload() {
+    if (config_path.empty()) return {false, "no config file to reload"};
+    std::vector<ConfigError> errs;
+    auto fresh = load_config(config_path, &errs);
+    if (!fresh) {
+      std::string m = "reload refused, old settings kept: " + errs.front().message;
+      log::write(log::err, "%s", m.c_str());
+      return {false, m};
+    }
+    TempcalState st;
+    auto params = std::make_unique<PipelineParams>(params_for(*fresh, &st));
+    if (!st.error.empty()) {
+      std::string m = "reload refused, old settings kept: tempcal: " + st.error;
+      log::write(log::err, "%s", m.c_str());
+      return {false, m};
+    }
+    if (!loop->post_params(params.get())) return {false, "a reload is already in progress"};
+    params.release();  // now owned by the loop until it comes back through take_retired()
+    cfg.filter = fresh->filter;
+    cfg.tempcal = fresh->tempcal;
+    tempcal = st;
+    log::write(log::notice, "reloaded %s: filter settings and tempcal %s", config_path.c_str(),
+               st.loaded ? st.file.c_str() : "(none: drift not compensated)");
+    return {true, {}};
+  }
+
+  bool setup(std::string* error);
+  void io_loop();
+  void periodic(double now);
+  void shutdown();
+};
+
+bool Daemon::setup(std::string* error) {
+  // Signals go to the signalfd, in every thread (the mask is inherited by the loop).
+  sigset_t mask;
+  sigemptyset(&mask);
+  sigaddset(&mask, SIGTERM);
+  sigaddset(&mask, SIGINT);
+  sigaddset(&mask, SIGHUP);
+  pthread_sigmask(SIG_BLOCK, &mask, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+  sigfd = signalfd(-1, &mask, SFD_NONBLOCK | SFD_CLOEXEC);
+
+  // Tempcal: a bad file is loud, and the daemon runs uncompensated (flagged).
+  PipelineParams params = params_for(cfg, &tempcal);
+  if (!tempcal.error.empty())
+    log::write(log::err, "tempcal: %s; running WITHOUT drift compensation (flag tempcal_invalid)",
+               tempcal.error.c_str());
+  else if (!tempcal.loaded)
+    log::write(log::warning, "no tempcal file configured: gyro drift is not compensated (flag no_tempcal)");
+  else
+    log::write(log::info, "tempcal: %s", tempcal.file.c_str());
+  pipeline = std::make_unique<Pipeline>(params);
+
+  sensor = make_sensor_stack(cfg, error);
+  if (!sensor) return false;
+  sd_notify(0, "STATUS=initialising the MPU-6050");
+  if (!sensor->driver->init()) {
+    *error = std::string(sensor->driver->last_error());
+    return false;
+  }
+  log::write(log::info, "%s: MPU-6050 ready, %g Hz output data rate, loop at %g Hz",
+             sensor->bus->describe(), sensor->driver->sample_rate_hz(), cfg.loop.rate_hz);
+
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+    log::write(log::warning, "mlockall: %s; page faults may delay the loop (raise LimitMEMLOCK)",
+               std::strerror(errno));
+
+  handoff = std::make_unique<io::Handoff>();
+  LoopParams lp;
+  lp.rate_hz = cfg.loop.rate_hz;
+  lp.priority = cfg.loop.priority;
+  lp.cpu = cfg.loop.cpu;
+  loop = std::make_unique<RtLoop>(*sensor->driver, *pipeline, *handoff, lp);
+  if (!loop->start(error)) return false;
+  const LoopSetup& su = loop->setup();
+  if (su.sched_errno)
+    log::write(log::warning, "SCHED_FIFO priority %d: %s; the loop runs at normal priority",
+               cfg.loop.priority, std::strerror(su.sched_errno));
+  if (su.affinity_errno)
+    log::write(log::warning, "CPU affinity %d: %s; the loop is not pinned", cfg.loop.cpu,
+               std::strerror(su.affinity_errno));
+  log::write(log::info, "loop thread: %s priority %d", su.sched_fifo ? "SCHED_FIFO" : "SCHED_OTHER",
+             su.priority);
+
+  if (cfg.socket.enabled) {
+    io::SocketServerParams sp;
+    sp.path = cfg.socket.path;
+    sp.mode = cfg.socket.mode;
+    sp.max_clients = cfg.socket.max_clients;
+    sp.send_buffer_bytes = cfg.socket.send_buffer_bytes;
+    sp.loop_rate_hz = cfg.loop.rate_hz;
+    io::SocketServerCallbacks cb;
+    cb.reload = [this] { return reload(); };
+    cb.log = [](std::string_view m) {
+      log::write(log::warning, "%.*s", static_cast<int>(m.size()), m.data());
+    };
+    const int nfds = sd_listen_fds(1);
+    if (nfds >= 1) {
+      server = std::make_unique<io::SocketServer>(SD_LISTEN_FDS_START, sp, std::move(cb));
+      log::write(log::info, "socket: activated by systemd (fd %d)", SD_LISTEN_FDS_START);
+    } else {
+      server = std::make_unique<io::SocketServer>(sp, std::move(cb));
+      log::write(log::info, "socket: %s", sp.path.c_str());
+    }
+    if (!server->ok()) {
+      *error = "socket: " + server->error();
+      return false;
+    }
+    server->add_stats_section("loop", [this] { return loop_json(loop->stats()); });
+    server->add_stats_section("sensor", [this] { return sensor_json(loop->stats(), cfg.sensor.driver); });
+    server->add_stats_section("pipeline", [this] { return pipeline_json(loop->stats()); });
+    server->add_stats_section("tempcal", [this] {
+      return json{{"file", tempcal.file}, {"loaded", tempcal.loaded}, {"error", tempcal.error}};
+    });
+    if (cfg.can.enabled)
+      server->add_stats_section("can", [this] { return io::can_stats_json(*can); });
+  }
+
+  if (cfg.can.enabled) {
+    io::CanSenderParams cp;
+    cp.interface = cfg.can.interface;
+    cp.base_id = cfg.can.base_id;
+    cp.attitude_rate_hz = cfg.can.attitude_rate_hz;
+    cp.rates_rate_hz = cfg.can.rates_rate_hz;
+    cp.accel_temp_rate_hz = cfg.can.accel_temp_rate_hz;
+    can = std::make_unique<io::CanSender>(cp, [](std::string_view m) {
+      log::write(log::warning, "%.*s", static_cast<int>(m.size()), m.data());
+    });
+    can->poll(mono_s());
+  }
+
+  // The I/O thread wakes every millisecond to drain the hand-off ring: that bounds the
+  // delivery latency without any syscall in the loop.
+  timerfd = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
+  itimerspec its{};
+  its.it_interval.tv_nsec = 1'000'000;
+  its.it_value.tv_nsec = 1'000'000;
+  timerfd_settime(timerfd, 0, &its, nullptr);
+
+  epfd = epoll_create1(EPOLL_CLOEXEC);
+  auto add = [this](int fd) {
+    epoll_event ev{};
+    ev.events = EPOLLIN;
+    ev.data.fd = fd;
+    epoll_ctl(epfd, EPOLL_CTL_ADD, fd, &ev);
+  };
+  add(sigfd);
+  add(timerfd);
+  if (server) add(server->epoll_fd());
+
+  std::uint64_t usec = 0;
+  if (sd_watchdog_enabled(0, &usec) > 0) {
+    watchdog_interval_s = static_cast<double>(usec) * 1e-6 / 2.0;
+    log::write(log::info, "watchdog: WATCHDOG=1 every %.3f s while the loop is alive",
+               watchdog_interval_s);
+  }
+  sd_notify(0, "READY=1\nSTATUS=running");
+  return true;
+}
+
+void Daemon::periodic(double now) {
+  if (PipelineParams* old = loop->take_retired()) delete old;
+  if (watchdog_interval_s > 0.0 && now >= next_watchdog_s) {
+    next_watchdog_s = now + watchdog_interval_s;
+    // Fed only while the loop's heartbeat moves: a stalled loop stops the pings.
+    if (io::heartbeat_advanced(handoff->heartbeat, &last_beat)) sd_notify(0, "WATCHDOG=1");
+  }
+  if (now >= next_status_s) {
+    next_status_s = now + 5.0;
+    const LoopStats s = loop->stats();
+    char status[256];
+    std::snprintf(status, sizeof status,
+                  "STATUS=%s, %llu samples, %llu overruns, %llu sensor errors%s",
+                  state_name(static_cast<Mpu6050::State>(s.sensor_state)).data(),
+                  static_cast<unsigned long long>(s.samples),
+                  static_cast<unsigned long long>(s.overruns),
+                  static_cast<unsigned long long>(s.sensor_errors),
+                  tempcal.loaded ? "" : ", no drift compensation");
+    sd_notify(0, status);
+  }
+}
+
+void Daemon::io_loop() {
+  epoll_event evs[8];
+  for (;;) {
+    const int n = epoll_wait(epfd, evs, 8, 100);
+    if (n < 0 && errno != EINTR) {
+      log::write(log::err, "epoll_wait: %s", std::strerror(errno));
+      return;
+    }
+    for (int i = 0; i < n; ++i) {
+      const int fd = evs[i].data.fd;
+      if (fd == sigfd) {
+        signalfd_siginfo si{};
+        while (read(sigfd, &si, sizeof si) == static_cast<ssize_t>(sizeof si)) {
+          if (si.ssi_signo == SIGHUP) {
+            log::write(log::notice, "SIGHUP: reloading");
+            reload();
+          } else {
+            log::write(log::notice, "%s: stopping", strsignal(static_cast<int>(si.ssi_signo)));
+            return;
+          }
+        }
+      } else if (fd == timerfd) {
+        std::uint64_t expirations = 0;
+        ssize_t rc = read(timerfd, &expirations, sizeof expirations);
+        (void)rc;
+      }
+    }
+    if (server) server->poll(0);
+    io::AttitudeSnapshot snap;
+    while (handoff->stream.pop(&snap)) {
+      if (server) server->on_tick(snap);
+      if (can) can->on_tick(snap);
+    }
+    const double now = mono_s();
+    if (can) can->poll(now);
+    periodic(now);
+  }
+}
+
+void Daemon::shutdown() {
+  sd_notify(0, "STOPPING=1");
+  if (loop) loop->stop();
+  if (server) server->stop();  // removes the socket file it created
+  can.reset();                 // closes the CAN socket
+  if (loop) delete loop->take_retired();
+  const LoopStats s = loop ? loop->stats() : LoopStats{};
+  log::write(log::info, "stopped after %llu samples, %llu overruns, %llu sensor errors",
+             static_cast<unsigned long long>(s.samples), static_cast<unsigned long long>(s.overruns),
+             static_cast<unsigned long long>(s.sensor_errors));
+}
+
+}  // namespace
+
+int run_daemon(const Config& cfg, const std::string& config_path) {
+  Daemon d;
+  d.cfg = cfg;
+  d.config_path = config_path;
+  std::string error;
+  if (!d.setup(&error)) {
+    log::write(log::err, "%s", error.c_str());
+    sd_notifyf(0, "STATUS=failed: %s", error.c_str());
+    d.shutdown();
+    return 1;
+  }
+  d.io_loop();
+  d.shutdown();
+  return 0;
+}
+
+}  // namespace att

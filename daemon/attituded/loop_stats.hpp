@@ -1,0 +1,81 @@
+#pragma once
+// Loop timing statistics: fixed-size, allocation-free, trivially copyable so the loop
+// can publish them through a SeqLock.
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "attitude/pipeline.hpp"
+#include "drivers/mpu6050.hpp"
+
+namespace att {
+
+// Wake-up latency histogram: 1 us bins over [0, 5 ms), one overflow bin; exact min,
+// max and mean are kept beside it.
+struct LatencyHistogram {
+  static constexpr int kBins = 5000;  // 1 us each
+  std::uint32_t bins[kBins + 1] = {};
+  std::uint64_t count = 0;
+  double sum_s = 0.0;
+  double min_s = std::numeric_limits<double>::infinity();
+  double max_s = 0.0;
+
+  void add(double latency_s) {
+    const double us = latency_s * 1e6;
+    const int i = us < 0.0 ? 0 : us >= kBins ? kBins : static_cast<int>(us);
+    ++bins[i];
+    ++count;
+    sum_s += latency_s;
+    if (latency_s < min_s) min_s = latency_s;
+    if (latency_s > max_s) max_s = latency_s;
+  }
+  double mean_s() const { return count ? sum_s / static_cast<double>(count) : 0.0; }
+  // Quantile q in [0, 1], s: upper edge of the bin holding it (max_s if in overflow).
+  double quantile_s(double q) const {
+    if (count == 0) return 0.0;
+    const auto target = static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(count)));
+    std::uint64_t seen = 0;
+    for (int i = 0; i <= kBins; ++i) {
+      seen += bins[i];
+      if (seen >= target && seen > 0) return i == kBins ? max_s : std::fmin((i + 1) * 1e-6, max_s);
+    }
+    return max_s;
+  }
+};
+
+// Running min/max/mean/stddev (Welford).
+struct RunningStats {
+  std::uint64_t n = 0;
+  double mean = 0.0;
+  double m2 = 0.0;
+  double min = std::numeric_limits<double>::infinity();
+  double max = -std::numeric_limits<double>::infinity();
+  void add(double x) {
+    ++n;
+    const double d = x - mean;
+    mean += d / static_cast<double>(n);
+    m2 += d * (x - mean);
+    if (x < min) min = x;
+    if (x > max) max = x;
+  }
+  double stddev() const { return n > 1 ? std::sqrt(m2 / static_cast<double>(n - 1)) : 0.0; }
+};
+
+struct LoopStats {
+  std::uint64_t ticks = 0;           // wake-ups
+  std::uint64_t overruns = 0;        // whole periods missed (late wake-ups, re-aligned)
+  std::uint64_t late_wakeups = 0;    // wake-ups late by a period or more
+  std::uint64_t samples = 0;         // sensor samples read
+  std::uint64_t sensor_errors = 0;   // ticks without a sample (bus error, re-init)
+  std::uint64_t reloads = 0;         // parameter sets taken over from the I/O thread
+  std::uint64_t raw_ring_full = 0;   // snapshots the I/O side had no room for
+  LatencyHistogram latency;          // wake-up latency after the absolute deadline
+  RunningStats dt_s;                 // filter dt of accepted samples, s
+  Mpu6050Counters sensor;            // driver counters
+  std::uint32_t sensor_flags = 0;
+  std::uint8_t sensor_state = 0;     // Mpu6050::State
+  PipelineCounters pipeline;
+  double rate_hz = 0.0;              // configured
+};
+
+}  // namespace att

@@ -1,0 +1,77 @@
+#pragma once
+// The real-time loop: one dedicated thread, periodic absolute-time wake-ups, sensor
+// read, pipeline step, publication. Inside the loop: no allocation, no blocking I/O
+// but the sensor read, no lock shared with the I/O side, no logging.
+#include <atomic>
+#include <cstdint>
+#include <pthread.h>
+#include <string>
+
+#include "attitude/pipeline.hpp"
+#include "loop_stats.hpp"
+#include "drivers/mpu6050.hpp"
+#include "snapshot.hpp"
+
+namespace att {
+
+struct LoopParams {
+  double rate_hz = 200.0;  // wake-ups per second
+  int priority = 50;       // SCHED_FIFO priority; 0 = keep the inherited policy
+  int cpu = -1;            // affinity, -1 = none
+  std::size_t stack_bytes = 256 * 1024;  // loop thread stack, locked and pre-faulted
+};
+
+// What the thread could and could not get (privileges), reported by the I/O side.
+struct LoopSetup {
+  bool sched_fifo = false;   // running SCHED_FIFO (set or inherited)
+  int sched_errno = 0;       // pthread_setschedparam failure, 0 = none / not asked
+  int affinity_errno = 0;
+  int priority = 0;          // effective priority
+};
+
+class RtLoop {
+ public:
+  RtLoop(Mpu6050& sensor, Pipeline& pipeline, io::Handoff& handoff, const LoopParams& params);
+  ~RtLoop();
+  RtLoop(const RtLoop&) = delete;
+  RtLoop& operator=(const RtLoop&) = delete;
+
+  // Starts the thread and waits until it has set itself up. False if the thread could
+  // not be created (*error says why); privilege problems are in setup(), not failures.
+  bool start(std::string* error);
+  void stop();  // asks the loop to end and joins it
+  const LoopSetup& setup() const { return setup_; }
+
+  // Latest statistics, published by the loop about every 50 ms. Any thread.
+  LoopStats stats() const { return stats_pub_.read(); }
+
+  // Reload hand-off without locks or allocation in the loop: the I/O thread posts a
+  // heap object; the loop swaps its contents into the pipeline and hands the same
+  // object (now holding the old parameters) back through retired(). False when a
+  // previous post is still pending (try again later).
+  bool post_params(PipelineParams* params);
+  PipelineParams* take_retired() { return retired_.exchange(nullptr, std::memory_order_acq_rel); }
+
+ private:
+  static void* thread_main(void* self);
+  void configure_thread();
+  void run();
+  void tick(double now_s);
+
+  Mpu6050& sensor_;
+  Pipeline& pipeline_;
+  io::Handoff& handoff_;
+  LoopParams params_;
+  LoopSetup setup_;
+  pthread_t thread_{};
+  bool started_ = false;
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> ready_{false};
+  std::atomic<PipelineParams*> pending_{nullptr};
+  std::atomic<PipelineParams*> retired_{nullptr};
+  std::uint64_t seq_ = 0;
+  LoopStats stats_;  // loop thread only
+  io::SeqLock<LoopStats> stats_pub_;
+};
+
+}  // namespace att
