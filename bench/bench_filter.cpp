@@ -62,6 +62,9 @@ void BM_FilterPaperTrapezoid(benchmark::State& state) {
 void BM_FilterComplementary(benchmark::State& state) {
   filter_update(state, att::FilterMode::complementary, att::Integration::trapezoid, 0.0);
 }
+void BM_FilterComplementaryInterval(benchmark::State& state) {
+  filter_update(state, att::FilterMode::complementary, att::Integration::interval, 0.0);
+}
 // dt differs every step: the accel low-pass coefficients are recomputed each time.
 void BM_FilterComplementaryJitteredDt(benchmark::State& state) {
   filter_update(state, att::FilterMode::complementary, att::Integration::trapezoid, 50e-6);
@@ -96,6 +99,7 @@ void BM_PipelineStep(benchmark::State& state) {
 BENCHMARK(BM_FilterPaperRectangle);
 BENCHMARK(BM_FilterPaperTrapezoid);
 BENCHMARK(BM_FilterComplementary);
+BENCHMARK(BM_FilterComplementaryInterval);
 BENCHMARK(BM_FilterComplementaryJitteredDt);
 BENCHMARK(BM_Compensate);
 BENCHMARK(BM_PipelineStep);

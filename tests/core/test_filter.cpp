@@ -6,9 +6,11 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "attitude/filter.hpp"
 #include "attitude/flags.hpp"
@@ -107,6 +109,79 @@ TEST(FilterIntegration, RectangleLagsByHalfRampTimesDtSquared) {
   for (double ti : t) o = f.update(sample(ti, kLevel, Vec3(ramp.w(ti), 0.0, 0.0)));
   EXPECT_NEAR(o.roll_deg, ramp.integral(t.back()) - missing, 1e-9);
   EXPECT_GT(missing, 1e-3);  // the two rules really differ here
+}
+
+// Yaw (deg) after level samples with body z rate rate_dps[i] at t[i]. Nothing corrects
+// heading in either mode, so this is the gyro increment rule alone. Paper mode with a
+// negligible K; complementary mode without rest bias (rates are not small anyway).
+double yaw_after(FilterMode mode, Integration integ, const std::vector<double>& t,
+                 const std::vector<double>& rate_dps) {
+  FilterParams p = mode == FilterMode::paper ? paper(1e-15, integ) : FilterParams{};
+  p.integration = integ;
+  p.rest_bias = false;
+  Filter f(p);
+  FilterOutput o;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    o = f.update(sample(t[i], kLevel, Vec3(0.0, 0.0, rate_dps[i])));
+  }
+  return o.yaw_deg;
+}
+
+constexpr FilterMode kModes[] = {FilterMode::paper, FilterMode::complementary};
+
+TEST(FilterIntegration, IntervalIsExactForIntervalAveragedStaircase) {
+  // Rate r_k = a + c k held over (t[k-1], t[k]] and sampled at t[k] as that interval's
+  // mean (a decimating gyro). The true angle is sum r_k dt_k. Trapezoid adds
+  // (r_{k-1} - r_k) / 2 dt_k = -c dt_k / 2 per step, -c T / 2 in all; rectangle -c T.
+  const double a = 2.0, c = 0.01;  // deg/s, deg/s per sample
+  const auto t = uneven_grid();
+  std::vector<double> r(t.size());
+  double truth = 0.0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    r[k] = a + c * static_cast<double>(k);
+    if (k > 0) truth += r[k] * (t[k] - t[k - 1]);
+  }
+  const double span = t.back() - t.front();
+  ASSERT_LT(truth, 170.0);  // about 77 deg: no wrap
+  for (FilterMode mode : kModes) {
+    const int m = static_cast<int>(mode);
+    EXPECT_NEAR(yaw_after(mode, Integration::interval, t, r), truth, 1e-9) << "mode " << m;
+    EXPECT_NEAR(yaw_after(mode, Integration::trapezoid, t, r), truth - 0.5 * c * span, 1e-9)
+        << "mode " << m;
+    EXPECT_NEAR(yaw_after(mode, Integration::rectangle, t, r), truth - c * span, 1e-9)
+        << "mode " << m;
+  }
+  EXPECT_GT(0.5 * c * span, 0.04);  // the rules really differ here
+}
+
+TEST(FilterIntegration, IntervalLeadsALinearRampByHalfSlopeTimesDtSquaredPerStep) {
+  // Instantaneous samples of w(t) = a + b t: trapezoid is exact, interval sums w(t[n]) dt[n]
+  // and gains b dt[n]^2 / 2 per step (b dt T / 2 on an even grid), rectangle loses as much.
+  const RampCase ramp;
+  for (const bool even : {false, true}) {
+    std::vector<double> t = uneven_grid();
+    if (even) {
+      t.clear();
+      for (int i = 0; i <= 2000; ++i) t.push_back(0.005 * i);  // dt 5 ms, T 10 s
+    }
+    std::vector<double> w(t.size());
+    double excess = 0.0;
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      w[i] = ramp.w(t[i]);
+      if (i > 0) excess += 0.5 * ramp.b * std::pow(t[i] - t[i - 1], 2);
+    }
+    if (even) {
+      EXPECT_NEAR(excess, 0.5 * ramp.b * 0.005 * 10.0, 1e-12);
+    }
+    const double truth = ramp.integral(t.back());  // 70 deg
+    for (FilterMode mode : kModes) {
+      const std::string what = std::string(even ? "even" : "uneven") + " grid, mode " +
+                               std::to_string(static_cast<int>(mode));
+      EXPECT_NEAR(yaw_after(mode, Integration::trapezoid, t, w), truth, 1e-9) << what;
+      EXPECT_NEAR(yaw_after(mode, Integration::interval, t, w), truth + excess, 1e-9) << what;
+      EXPECT_NEAR(yaw_after(mode, Integration::rectangle, t, w), truth - excess, 1e-9) << what;
+    }
+  }
 }
 
 // ---------------------------------------------------------------- gain and rate independence
@@ -437,42 +512,83 @@ TEST(BroadMetric, NedToEnuSwapsNorthEastAndFlipsDown) {
 
 // ---------------------------------------------------------------- BROAD regression
 
-TEST(BroadRegression, DefaultParametersMeetTheTargets) {
-  const std::filesystem::path dir = ATT_BROAD_DIR;
-  if (!std::filesystem::exists(dir / "reference_errors.csv")) {
-    GTEST_SKIP() << "BROAD data not found at " << dir << " (../shared/datasets/broad)";
-  }
-  struct Case {
-    const char* name;
-    double ceiling_deg;  // measured with the defaults (docs/performance.md) + 0.1 deg
-  };
-  const Case cases[] = {
-      {"01_undisturbed_slow_rotation_A", 0.66},
-      {"04_undisturbed_slow_rotation_with_breaks_A", 0.82},
-      {"06_undisturbed_fast_rotation_A", 1.35},
-      {"08_undisturbed_fast_rotation_with_breaks_A", 2.03},
-      {"10_undisturbed_slow_translation_A", 0.51},
-      {"15_undisturbed_fast_translation_A", 0.71},
-      {"21_undisturbed_fast_combined", 1.98},
-  };
-  std::string error;
-  const auto refs = att::broad::read_reference_csv((dir / "reference_errors.csv").string(), &error);
-  ASSERT_TRUE(refs) << error;
+// The 7 trials, read once for all regression tests; empty when the data is missing.
+struct BroadData {
+  std::map<std::string, att::broad::Reference> refs;
+  std::vector<att::broad::Trial> trials;
+};
+
+const BroadData& broad_data() {
+  static const BroadData data = [] {
+    BroadData d;
+    const std::filesystem::path dir = ATT_BROAD_DIR;
+    if (!std::filesystem::exists(dir / "reference_errors.csv")) return d;
+    std::string error;
+    auto refs = att::broad::read_reference_csv((dir / "reference_errors.csv").string(), &error);
+    EXPECT_TRUE(refs) << error;
+    if (!refs) return d;
+    d.refs = std::move(*refs);
+    for (const char* name : {"01_undisturbed_slow_rotation_A",
+                             "04_undisturbed_slow_rotation_with_breaks_A",
+                             "06_undisturbed_fast_rotation_A",
+                             "08_undisturbed_fast_rotation_with_breaks_A",
+                             "10_undisturbed_slow_translation_A",
+                             "15_undisturbed_fast_translation_A", "21_undisturbed_fast_combined"}) {
+      auto trial = att::broad::read_trial_csv((dir / (std::string(name) + ".csv")).string(), &error);
+      EXPECT_TRUE(trial) << error;
+      if (trial) d.trials.push_back(std::move(*trial));
+    }
+    return d;
+  }();
+  return data;
+}
+
+// Per trial, in broad_data() order: the ceiling (measured figure in docs/performance.md
+// + margin) and whether the product target VQF 6D + 0.3 deg applies.
+struct BroadCase {
+  double ceiling_deg;
+  bool vqf_target;
+};
+
+// Runs every trial with `params` and checks it against its case; returns the mean RMSE.
+double check_broad(const FilterParams& params, const BroadCase (&cases)[7]) {
+  const BroadData& d = broad_data();
   double sum = 0.0;
-  for (const Case& c : cases) {
-    const auto trial = att::broad::read_trial_csv((dir / (std::string(c.name) + ".csv")).string(), &error);
-    ASSERT_TRUE(trial) << error;
-    const att::broad::TrialResult r = att::broad::evaluate(*trial, FilterParams{});
-    EXPECT_GT(r.scored, 10000u) << c.name;
-    EXPECT_LE(r.incl_rmse_deg, c.ceiling_deg) << c.name;
-    EXPECT_LE(r.incl_rmse_deg, 2.5) << c.name;  // issue minimum per trial
-    // Product target VQF 6D + 0.3 deg; 06 misses it (see docs/performance.md).
-    if (std::string(c.name) != "06_undisturbed_fast_rotation_A") {
-      EXPECT_LE(r.incl_rmse_deg, refs->at(c.name).vqf6d_deg + 0.3) << c.name;
+  for (std::size_t i = 0; i < d.trials.size(); ++i) {
+    const att::broad::Trial& trial = d.trials[i];
+    const att::broad::TrialResult r = att::broad::evaluate(trial, params);
+    EXPECT_GT(r.scored, 10000u) << trial.name;
+    EXPECT_LE(r.incl_rmse_deg, cases[i].ceiling_deg) << trial.name;
+    EXPECT_LE(r.incl_rmse_deg, 2.5) << trial.name;  // issue minimum per trial
+    if (cases[i].vqf_target) {
+      EXPECT_LE(r.incl_rmse_deg, d.refs.at(trial.name).vqf6d_deg + 0.3) << trial.name;
     }
     sum += r.incl_rmse_deg;
   }
-  EXPECT_LE(sum / 7.0, 1.2);  // issue minimum for the mean
+  return sum / static_cast<double>(d.trials.size());
+}
+
+bool have_broad() { return broad_data().trials.size() == 7; }
+const char* const kNoBroad = "BROAD data not found at " ATT_BROAD_DIR " (../shared/datasets/broad)";
+
+TEST(BroadRegression, DefaultParametersMeetTheTargets) {
+  if (!have_broad()) GTEST_SKIP() << kNoBroad;
+  // Trapezoid (the default) measured + 0.1 deg; 06 misses VQF + 0.3 (docs/performance.md).
+  const BroadCase cases[7] = {{0.66, true}, {0.82, true}, {1.35, false}, {2.03, true},
+                              {0.51, true}, {0.71, true}, {1.98, true}};
+  EXPECT_LE(check_broad(FilterParams{}, cases), 1.2);  // issue minimum for the mean
+}
+
+TEST(BroadRegression, IntervalIntegrationMeetsTheProductGoal) {
+  if (!have_broad()) GTEST_SKIP() << kNoBroad;
+  // Same defaults with integration = interval: every trial within VQF 6D + 0.3 deg and
+  // the mean within 0.9 deg (product goal, measured 0.887). Ceilings: the measured
+  // 0.563 / 0.720 / 0.796 / 1.600 / 0.388 / 0.510 / 1.631 deg (docs/performance.md) + 0.05.
+  FilterParams p;
+  p.integration = Integration::interval;
+  const BroadCase cases[7] = {{0.61, true}, {0.77, true}, {0.85, true}, {1.65, true},
+                              {0.44, true}, {0.56, true}, {1.68, true}};
+  EXPECT_LE(check_broad(p, cases), 0.9);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -36,9 +37,18 @@ int main(int argc, char** argv) {
   std::string mode = "complementary";
   std::optional<double> tau_s;
   std::optional<double> k;
+  const std::map<std::string, att::Integration> integrations{
+      {"rectangle", att::Integration::rectangle},
+      {"trapezoid", att::Integration::trapezoid},
+      {"interval", att::Integration::interval}};
+  att::Integration integration = att::FilterParams{}.integration;
   std::string ref_path;
   std::vector<std::string> files;
   app.add_option("--mode", mode, "Filter mode")->check(CLI::IsMember({"paper", "complementary"}));
+  app.add_option("--integration", integration,
+                 "Gyro increment rule: rectangle w[n-1]*dt, trapezoid (w[n-1]+w[n])/2*dt, "
+                 "interval w[n]*dt (default: the FilterParams default)")
+      ->transform(CLI::CheckedTransformer(integrations, CLI::ignore_case));
   app.add_option("--tau", tau_s, "Accelerometer time constant tau_s, s")->check(CLI::PositiveNumber);
   app.add_option("--k", k, "Per-step blend gain k (overrides --tau)")->check(CLI::Range(0.0, 1.0));
   app.add_option("--ref", ref_path, "reference_errors.csv (default: beside the first trial)");
@@ -47,6 +57,7 @@ int main(int argc, char** argv) {
 
   att::FilterParams params;
   params.mode = mode == "paper" ? att::FilterMode::paper : att::FilterMode::complementary;
+  params.integration = integration;
   if (tau_s) params.tau_s = *tau_s;
   params.k = k;
 
@@ -62,6 +73,9 @@ int main(int argc, char** argv) {
     refs = std::move(*r);
   }
 
+  for (const auto& [name, value] : integrations) {
+    if (value == integration) std::printf("mode %s, integration %s\n", mode.c_str(), name.c_str());
+  }
   std::printf("%-46s %9s %8s %8s %8s\n", "trial (inclination RMSE, deg)", mode.c_str(), "VQF 6D",
               "Madgwick", "Mahony");
   double sum = 0.0;

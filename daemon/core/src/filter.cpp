@@ -79,6 +79,20 @@ void lowpass_coeffs(double tau_s, double dt_s, double* b0, double* b1, double* b
   *a2 = (1.0 - std::numbers::sqrt2 * c + c2) * norm;
 }
 
+// The rate (deg/s) that, times dt[n], is the gyro increment of step n under `rule`
+// (see Integration in filter.hpp).
+Vec3 increment_rate(Integration rule, const Vec3& prev_dps, const Vec3& cur_dps) {
+  switch (rule) {
+    case Integration::rectangle:
+      return prev_dps;
+    case Integration::interval:
+      return cur_dps;
+    case Integration::trapezoid:
+      break;
+  }
+  return 0.5 * (prev_dps + cur_dps);
+}
+
 // Per-axis clamp to [-limit, limit].
 Vec3 clamp_abs(const Vec3& v, double limit) {
   return v.cwiseMax(Vec3::Constant(-limit)).cwiseMin(Vec3::Constant(limit));
@@ -187,9 +201,7 @@ void Filter::init_from_accel(const ImuSample& s) {
 
 FilterOutput Filter::update_paper(const ImuSample& s, double dt) {
   const Vec3 omega_rad =
-      (params_.integration == Integration::rectangle ? gyro_prev_dps_
-                                                     : 0.5 * (s.gyro_dps + gyro_prev_dps_)) *
-      kRadPerDeg;
+      increment_rate(params_.integration, gyro_prev_dps_, s.gyro_dps) * kRadPerDeg;
   const Vec3 delta = omega_rad * dt;  // rad, per body axis (the seed treats them as Euler rates)
   const double k = gain(dt);
   double roll_acc = 0.0, pitch_acc = 0.0;
@@ -251,8 +263,8 @@ FilterOutput Filter::update_complementary(const ImuSample& s, double dt) {
   o.flags = kFlagYawUnreferenced;
   o.dt_s = dt;
 
-  // Gyro-only propagation with the trapezoid-averaged body rate.
-  const Vec3 rate_dps = 0.5 * (s.gyro_dps + gyro_prev_dps_) - bias_dps_;
+  // Gyro-only propagation with the body rate of the integration rule, minus the bias.
+  const Vec3 rate_dps = increment_rate(params_.integration, gyro_prev_dps_, s.gyro_dps) - bias_dps_;
   q_gyro_ = (q_gyro_ * quat_from_rotation_vector(rate_dps * (kRadPerDeg * dt))).normalized();
 
   bool at_rest = false;

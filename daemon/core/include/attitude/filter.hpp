@@ -14,12 +14,26 @@
 namespace att {
 
 enum class FilterMode { paper, complementary };
-enum class Integration { rectangle, trapezoid };
+// How one gyro sample turns into the rotation increment over dt[n] = t[n] - t[n-1]
+// (rates in deg/s, increment in deg = rate * dt). The right rule depends on what a sample
+// means:
+//  - rectangle: w[n-1] * dt[n]. The rate at the start of the interval held over it
+//    (forward Euler); lags a ramp by slope * dt^2 / 2 per step.
+//  - trapezoid: (w[n-1] + w[n]) / 2 * dt[n]. Exact when the samples are instantaneous
+//    values of a rate that is linear between them.
+//  - interval: w[n] * dt[n]. Exact when sample n is the mean rate over (t[n-1], t[n]],
+//    i.e. the interval that ends at it. A decimating MEMS gyro delivers this: the
+//    MPU-6050 (behind its DLPF) and BROAD's myon IMU output the averaged rate of the
+//    interval just finished, so the trapezoid rule lags such data by half a sample.
+// Config values "rectangle", "trapezoid", "interval".
+enum class Integration { rectangle, trapezoid, interval };
 
 struct FilterParams {
   FilterMode mode = FilterMode::complementary;
-  // Gyro increment rule in paper mode: rectangle w[n-1]*dt, or trapezoid (w[n]+w[n-1])/2*dt.
-  // The complementary mode always uses the trapezoid-averaged rate.
+  // Gyro increment rule (see Integration), used by both modes: paper mode adds rate * dt
+  // to the Euler angles, complementary mode propagates its quaternion with that rate
+  // (minus the residual bias). Default trapezoid, as the issue specifies; interval fits
+  // decimated MEMS output better (docs/performance.md: BROAD mean 1.05 -> 0.89 deg).
   Integration integration = Integration::trapezoid;
   // Blend gain: either k (per-step, 0 < k < 1, as in the paper) or tau_s, giving
   // K = dt / (tau_s + dt) each step so behaviour does not depend on the loop rate.
