@@ -29,6 +29,7 @@ find_package(tomlplusplus 3 REQUIRED)
 add_subdirectory(daemon)
 add_subdirectory(drivers)
 add_subdirectory(tools)
+add_subdirectory(systemd)
 
 if(ATT_BUILD_TESTS)
   enable_testing()
@@ -42,3 +43,5 @@ if(ATT_BUILD_BENCH)
 endif()
 
 install(FILES etc/attituded.toml DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/attituded)
+install(FILES proto/attituded.dbc proto/socket-protocol.md README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES proto/attituded.dbc DESTINATION ${CMAKE_INSTALL_DATADIR}/attituded)

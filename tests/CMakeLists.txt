@@ -1,6 +1,6 @@
 # Test layers: core (math, closed forms), config (parsers), drivers (against the
 # simulator), daemon (integration against the real binary), e2e (VM).
-foreach(dir core config drivers daemon e2e)
+foreach(dir core config drivers daemon system e2e)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -47,6 +47,7 @@ bool make_scenario(const Config& cfg, sim::Scenario* sc, std::string* error) {
 void make_faults(const SimFaults& f, sim::Faults* out) {
   out->error_probability = f.error_probability;
   out->error_every_k = f.error_every_k;
+  if (f.errors_window.size() == 2) out->errors_window = {f.errors_window[0], f.errors_window[1]};
   if (f.absent.size() == 2) out->absent_windows.push_back({f.absent[0], f.absent[1]});
   if (f.stuck.size() == 2) out->stuck_windows.push_back({f.stuck[0], f.stuck[1]});
   out->reset_at_s = f.reset_at;

@@ -63,6 +63,7 @@ void read_signs(TomlSection& s, const std::string& key, Vec3* out) {
 
 void read_sim_faults(TomlSection s, SimFaults* f) {
   s.get_double("error_probability", 0.0, 1.0, &f->error_probability);
+  s.get_double_list("errors_window", 0.0, 1e9, 2, 2, &f->errors_window);
   get_int_as(s, "error_every_k", 0, INT64_MAX, &f->error_every_k);
   s.get_double_list("absent", 0.0, 1e9, 2, 2, &f->absent);
   s.get_double_list("stuck", 0.0, 1e9, 2, 2, &f->stuck);
@@ -138,9 +139,14 @@ void read_filter(TomlSection s, FilterParams* f) {
   std::string mode = f->mode == FilterMode::paper ? "paper" : "complementary";
   if (s.get_string("mode", &mode, {"paper", "complementary"}))
     f->mode = mode == "paper" ? FilterMode::paper : FilterMode::complementary;
-  std::string integ = f->integration == Integration::rectangle ? "rectangle" : "trapezoid";
-  if (s.get_string("integration", &integ, {"rectangle", "trapezoid"}))
-    f->integration = integ == "rectangle" ? Integration::rectangle : Integration::trapezoid;
+  static constexpr std::pair<const char*, Integration> kInteg[] = {
+      {"rectangle", Integration::rectangle},
+      {"trapezoid", Integration::trapezoid},
+      {"interval", Integration::interval}};
+  std::string integ;
+  if (s.get_string("integration", &integ, {"rectangle", "trapezoid", "interval"}))
+    for (const auto& [name, value] : kInteg)
+      if (integ == name) f->integration = value;
   double k = 0.0;
   const bool has_k = s.get_double("k", 1e-9, 1.0 - 1e-9, &k);
   const bool has_tau = s.get_double("tau_s", 1e-3, 1e4, &f->tau_s);
@@ -155,6 +161,8 @@ void read_filter(TomlSection s, FilterParams* f) {
   s.get_double("rest_time_s", 0.0, 60.0, &f->rest_time_s);
   s.get_double("bias_tau_s", 0.01, 1e4, &f->bias_tau_s);
   s.get_double("bias_max_dps", 0.0, 100.0, &f->bias_max_dps);
+  s.get_double("rest_filter_tau_s", 0.001, 100.0, &f->rest_filter_tau_s);
+  s.get_double("motion_bias_tau_s", 0.0, 1e6, &f->motion_bias_tau_s);
   s.finish();
 }
 

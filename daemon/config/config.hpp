@@ -16,6 +16,7 @@ namespace att {
 struct SimFaults {
   double error_probability = 0.0;     // each transfer fails (EREMOTEIO) with this probability
   std::uint64_t error_every_k = 0;    // every k-th transfer fails; 0 = off
+  std::vector<double> errors_window;  // [from, to]: the two above apply only then
   std::vector<double> absent;         // [from, to]: chip gone (ENXIO)
   std::vector<double> stuck;          // [from, to]: data registers frozen
   std::vector<double> reset_at;       // chip resets (registers to defaults) at these times

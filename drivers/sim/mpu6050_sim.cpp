@@ -81,8 +81,10 @@ int Mpu6050Sim::injected_errno(double t_s) {
   }
   bool fails = std::any_of(faults_.error_windows.begin(), faults_.error_windows.end(),
                            [t_s](const TimeWindow& w) { return w.contains(t_s); });
-  if (faults_.error_every_k > 0 && counters_.transfers % faults_.error_every_k == 0) fails = true;
-  if (faults_.error_probability > 0.0 && uniform_(rng_) < faults_.error_probability) fails = true;
+  if (faults_.errors_window.contains(t_s)) {
+    if (faults_.error_every_k > 0 && counters_.transfers % faults_.error_every_k == 0) fails = true;
+    if (faults_.error_probability > 0.0 && uniform_(rng_) < faults_.error_probability) fails = true;
+  }
   if (fails) {
     ++counters_.injected_errors;
     return faults_.error_errno;

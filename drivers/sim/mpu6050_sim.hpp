@@ -42,6 +42,8 @@ struct BlockFault {
 struct Faults {
   double error_probability = 0.0;       // each transfer fails with this probability
   std::uint64_t error_every_k = 0;      // every k-th transfer fails (0: off)
+  // Probability / every-k errors apply only inside this window (default: always).
+  TimeWindow errors_window{-1e300, 1e300};
   std::vector<TimeWindow> error_windows;  // every transfer in a window fails
   int error_errno = EREMOTEIO;          // errno of those failures (NACK on most adapters)
   std::vector<TimeWindow> absent_windows;  // device gone: every transfer fails, ENXIO

@@ -186,6 +186,8 @@ TEST(Config, ShippedExampleParsesAndShowsTheDefaults) {
   EXPECT_EQ(c->filter.rest_time_s, d.filter.rest_time_s);
   EXPECT_EQ(c->filter.bias_tau_s, d.filter.bias_tau_s);
   EXPECT_EQ(c->filter.bias_max_dps, d.filter.bias_max_dps);
+  EXPECT_EQ(c->filter.rest_filter_tau_s, d.filter.rest_filter_tau_s);
+  EXPECT_EQ(c->filter.motion_bias_tau_s, d.filter.motion_bias_tau_s);
   EXPECT_EQ(c->tempcal.file, d.tempcal.file);
   EXPECT_EQ(c->can.enabled, d.can.enabled);
   EXPECT_EQ(c->can.interface, d.can.interface);

@@ -16,3 +16,16 @@ target_compile_definitions(test_io PRIVATE
 gtest_discover_tests(test_io DISCOVERY_TIMEOUT 30 PROPERTIES LABELS io)
 
 # --- integration tests (attituded binary) ---------------------------------------------
+# The real daemon on its simulator over its real Unix socket (Python 3, stdlib only).
+# One CTest test per group so that ctest -j2 runs them side by side; the load test runs
+# alone because it asserts zero loop overruns.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+foreach(group Basics Faults Reload BadInput Load Attitudectl CheckConfig)
+  add_test(NAME attituded_${group}
+    COMMAND ${Python3_EXECUTABLE} -m unittest -v test_attituded.${group}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)
+  set_tests_properties(attituded_${group} PROPERTIES
+    ENVIRONMENT "ATTITUDED=$<TARGET_FILE:attituded>;ATTITUDECTL=$<TARGET_FILE:attitudectl>;PYTHONDONTWRITEBYTECODE=1"
+    LABELS "daemon;integration" TIMEOUT 300)
+endforeach()
+set_tests_properties(attituded_Load PROPERTIES RUN_SERIAL TRUE)

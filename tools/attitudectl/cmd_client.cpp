@@ -19,7 +19,10 @@ void on_signal(int) { g_stop = 1; }
 std::string flags_text(const nlohmann::json& j) {
   std::string s;
   if (j.contains("flags"))
-    for (const auto& f : j["flags"]) s += (s.empty() ? "" : ",") + f.get<std::string>();
+    for (const auto& f : j["flags"]) {
+      if (!s.empty()) s += ',';
+      s += f.get<std::string>();
+    }
   return s.empty() ? "-" : s;
 }
 

@@ -1,0 +1,415 @@
+"""Integration tests: the real attituded binary on its simulator, over its real socket.
+
+Expectations come from the scenario (physics) and the protocol document, not from
+the daemon's code.
+"""
+import json
+import math
+import os
+import signal
+import socket
+import statistics
+import subprocess
+import sys
+import threading
+import time
+import unittest
+
+sys.path.insert(0, os.path.dirname(__file__))
+from attituded_harness import ATTITUDECTL, Client, Daemon  # noqa: E402
+
+# Seed paper's bias lines at T (degC), deg/s, chip axes.
+def seed_bias_x(t):
+    return (-162.0 / 55.0 * t + 9742.0 / 55.0) / 1000.0
+
+
+def seed_bias_y(t):
+    return (1904.0 / 60.0 * t - 29864.0 / 60.0) / 1000.0
+
+
+class DaemonTest(unittest.TestCase):
+    daemon = None
+
+    def start(self, **kw):
+        self.daemon = Daemon(**kw)
+        return self.daemon
+
+    def tearDown(self):
+        if self.daemon:
+            rc = self.daemon.stop()
+            if rc != 0 or self._outcome_failed():
+                sys.stderr.write("\n--- attituded log ---\n" + self.daemon.log_text())
+            self.assertEqual(rc, 0, "attituded did not exit cleanly")
+
+    def _outcome_failed(self):
+        res = getattr(self, "_outcome", None)
+        return res is not None and not getattr(res, "success", True)
+
+
+class Basics(DaemonTest):
+    def test_version_then_get_reports_the_scenario_attitude(self):
+        d = self.start(sim='scenario = "rest"\nroll_deg = 20.0\npitch_deg = -10.0')
+        time.sleep(0.6)
+        c = d.client()
+        self.assertEqual(c.version["class"], "VERSION")
+        self.assertEqual(c.version["proto"], 1)
+        a = c.request({"cmd": "get"}, "ATTITUDE")
+        for key in ("t", "seq", "roll", "pitch", "yaw", "rate", "accel", "temp", "dt", "flags"):
+            self.assertIn(key, a)
+        self.assertAlmostEqual(a["roll"], 20.0, delta=0.5)
+        self.assertAlmostEqual(a["pitch"], -10.0, delta=0.5)
+        self.assertAlmostEqual(a["temp"], 25.0, delta=0.1)
+        # FRD specific force of a body at roll 20, pitch -10: (sin p, -sin r cos p, -cos r cos p).
+        r, p = math.radians(20), math.radians(-10)
+        for got, want in zip(a["accel"], (math.sin(p), -math.sin(r) * math.cos(p), -math.cos(r) * math.cos(p))):
+            self.assertAlmostEqual(got, want, delta=0.01)
+        self.assertIn("yaw_unreferenced", a["flags"])
+        self.assertIn("no_tempcal", a["flags"])
+        self.assertAlmostEqual(a["dt"], 0.005, delta=0.001)
+
+    def test_watch_rate_within_ten_percent_and_seq_increases(self):
+        d = self.start()
+        c = d.client()
+        c.send({"cmd": "watch", "rate_hz": 50})
+        msgs = []
+        t0 = None
+        while True:
+            m = c.next()
+            if m["class"] != "ATTITUDE":
+                continue
+            now = time.monotonic()
+            if t0 is None:
+                t0 = now
+            msgs.append(m)
+            if now - t0 >= 3.0:
+                break
+        span = msgs[-1]["t"] - msgs[0]["t"]
+        rate = (len(msgs) - 1) / span
+        self.assertAlmostEqual(rate, 50.0, delta=5.0)
+        seqs = [m["seq"] for m in msgs]
+        self.assertTrue(all(b > a for a, b in zip(seqs, seqs[1:])))
+        c.send({"cmd": "watch", "enable": False})
+        time.sleep(0.2)
+        c.sock.settimeout(0.5)
+        c.buf = b""
+        got = b""
+        try:
+            while True:
+                chunk = c.sock.recv(65536)
+                if not chunk:
+                    break
+                got += chunk
+        except socket.timeout:
+            pass
+        # After the stop is processed, no more ATTITUDE lines arrive.
+        self.assertNotIn(b"ATTITUDE", got.split(b"\n", 2)[-1])
+
+    def test_raw_is_chip_frame_and_uncompensated(self):
+        # Level body with roll180: the chip's Z points up and reads +1 g; gyro shows the
+        # seed bias at 25 degC on chip X and Y (noise 0.005 deg/s/rtHz).
+        d = self.start(sim='scenario = "rest"')
+        c = d.client()
+        c.send({"cmd": "raw", "rate_hz": 200})
+        raws = [c.next_of("RAW") for _ in range(200)]
+        az = statistics.mean(r["accel"][2] for r in raws)
+        gx = statistics.mean(r["gyro"][0] for r in raws)
+        gy = statistics.mean(r["gyro"][1] for r in raws)
+        self.assertAlmostEqual(az, 1.0, delta=0.01)
+        self.assertAlmostEqual(gx, seed_bias_x(25.0), delta=0.03)
+        self.assertAlmostEqual(gy, seed_bias_y(25.0), delta=0.03)
+        seqs = [r["seq"] for r in raws]
+        self.assertEqual(seqs, list(range(seqs[0], seqs[0] + 200)), "raw at the loop rate has no gaps")
+
+    def test_sigterm_stops_cleanly_and_removes_the_socket(self):
+        d = self.start()
+        sock = d.sock
+        rc = d.stop(signal.SIGTERM)
+        self.daemon = None
+        self.assertEqual(rc, 0)
+        self.assertFalse(os.path.exists(sock))
+        self.assertIn("stopping", d.log_text())
+
+    def test_sigint_stops_cleanly(self):
+        d = self.start()
+        rc = d.stop(signal.SIGINT)
+        self.daemon = None
+        self.assertEqual(rc, 0)
+
+
+class Faults(DaemonTest):
+    def errors_run(self, p):
+        """p of all transfers fail in [0.5, 2.0] s; returns stats at 0.6, 1.9 and 4.0 s
+        (the back-off caps at 1 s and init takes 0.2 s, so by 3.2 s it runs again)."""
+        d = self.start(sim='scenario = "rest"\n[sensor.sim.faults]\nerror_probability = %g\n'
+                           'errors_window = [0.5, 2.0]' % p)
+        t0 = time.monotonic()
+        out = []
+        for t in (0.6, 1.9, 4.0):
+            time.sleep(max(0.0, t - 0.3 - (time.monotonic() - t0)))
+            out.append(d.stats())
+        return out
+
+    def assert_steady_loop(self, a, b, seconds):
+        self.assertEqual(b["loop"]["overruns"], 0)
+        rate = (b["loop"]["ticks"] - a["loop"]["ticks"]) / seconds
+        self.assertAlmostEqual(rate, 200, delta=20)
+
+    def test_one_percent_transfer_errors_are_counted_without_a_fault(self):
+        s0, s1, s2 = self.errors_run(0.01)
+        reads = s1["sensor"]["reads"] - s0["sensor"]["reads"]
+        errors = s1["sensor"]["read_errors"] - s0["sensor"]["read_errors"]
+        # ~260 reads at 1 %: mean 2.6; 5 in a row (a fault) has probability ~1e-10.
+        self.assertGreater(reads, 200)
+        self.assertLessEqual(errors, 15)
+        self.assertEqual(s2["sensor"]["faults"], 0)
+        self.assertGreater(s2["sensor"]["i2c_errors"], 0)
+        self.assert_steady_loop(s0, s1, 1.3)
+
+    def test_half_of_transfers_failing_raises_fault_and_recovers(self):
+        s0, s1, s2 = self.errors_run(0.5)
+        # 5 failed reads in a row (p = 1/32 per read) come within the 1.5 s window;
+        # re-initialisation then needs ~20 good transfers in a row and waits it out.
+        self.assertGreaterEqual(s1["sensor"]["faults"], 1)
+        self.assertGreater(s1["loop"]["sensor_errors"], s0["loop"]["sensor_errors"])
+        self.assert_steady_loop(s0, s1, 1.3)
+        self.assertEqual(s2["sensor"]["state"], "running")
+        self.assertGreaterEqual(s2["sensor"]["recoveries"], 1)
+        self.assertNotIn("sensor_fault", s2["sensor"]["flags"])
+
+    def test_all_transfers_failing_raises_fault_and_recovers(self):
+        s0, s1, s2 = self.errors_run(1.0)
+        self.assertIn("sensor_fault", s1["sensor"]["flags"])
+        self.assertLessEqual(s1["loop"]["samples"] - s0["loop"]["samples"], 5)
+        self.assert_steady_loop(s0, s1, 1.3)
+        self.assertEqual(s2["sensor"]["state"], "running")
+        self.assertGreaterEqual(s2["sensor"]["recoveries"], 1)
+        self.assertGreater(s2["loop"]["samples"], s1["loop"]["samples"] + 100)
+
+    def test_chip_absent_then_back_raises_fault_and_recovers(self):
+        d = self.start(sim='scenario = "rest"\n[sensor.sim.faults]\nabsent = [0.8, 1.6]')
+        time.sleep(1.2)
+        mid = d.stats()
+        self.assertIn("sensor_fault", mid["sensor"]["flags"])
+        self.assertGreaterEqual(mid["sensor"]["faults"], 1)
+        time.sleep(2.5)
+        end = d.stats()
+        self.assertNotIn("sensor_fault", end["sensor"]["flags"])
+        self.assertGreaterEqual(end["sensor"]["recoveries"], 1)
+        self.assertEqual(end["sensor"]["state"], "running")
+        c = d.client()
+        a = c.request({"cmd": "get"}, "ATTITUDE")
+        self.assertNotIn("sensor_fault", a["flags"])
+
+    def test_chip_reset_is_noticed_and_reinitialised(self):
+        d = self.start(sim='scenario = "rest"\n[sensor.sim.faults]\nreset_at = [1.0]')
+        time.sleep(2.0)
+        s = d.stats()
+        self.assertGreaterEqual(s["sensor"]["config_mismatches"], 1)
+        self.assertGreaterEqual(s["sensor"]["recoveries"], 1)
+        self.assertEqual(s["sensor"]["state"], "running")
+
+    def test_wrong_whoami_fails_start_with_a_clear_error(self):
+        with self.assertRaises(RuntimeError) as ctx:
+            self.start(sim='scenario = "rest"\n[sensor.sim.faults]\nwhoami = 0x70')
+        self.daemon = None
+        self.assertIn("0x70", str(ctx.exception))
+        self.assertIn("WHO_AM_I", str(ctx.exception))
+
+
+class Reload(DaemonTest):
+    TEMPCAL = """
+[gyro.x]
+poly = [{x0}, {x1}]
+t_min = 0.0
+t_max = 100.0
+[gyro.y]
+poly = [{y0}, {y1}]
+t_min = 0.0
+t_max = 100.0
+"""
+
+    def mean_rate(self, c, n=200):
+        c.send({"cmd": "watch", "rate_hz": 200})
+        ms = [c.next_of("ATTITUDE") for _ in range(n)]
+        c.send({"cmd": "watch", "enable": False})
+        return [statistics.mean(m["rate"][i] for m in ms) for i in range(3)], ms[-1]
+
+    def test_reload_with_good_then_bad_tempcal(self):
+        # No residual bias estimation, so the rate shows exactly what tempcal removes.
+        d = self.start(sim='scenario = "rest"', filter="rest_bias = false\nmotion_bias_tau_s = 0.0")
+        tc = os.path.join(d.dir, "tempcal.toml")
+        c = d.client()
+        before, last = self.mean_rate(c)
+        # Body = roll180(chip): body x = chip x, body y = -chip y.
+        self.assertAlmostEqual(before[0], seed_bias_x(25.0), delta=0.02)
+        self.assertAlmostEqual(before[1], -seed_bias_y(25.0), delta=0.02)
+        self.assertIn("no_tempcal", last["flags"])
+
+        with open(tc, "w") as f:
+            f.write(self.TEMPCAL.format(x0=9.742 / 55, x1=-0.162 / 55, y0=-29.864 / 60, y1=1.904 / 60))
+        d.write_config(sim='scenario = "rest"', filter="rest_bias = false\nmotion_bias_tau_s = 0.0",
+                       tempcal='file = "tempcal.toml"')
+        r = c.request({"cmd": "reload"}, "RELOAD")
+        self.assertTrue(r["ok"])
+        time.sleep(0.2)
+        after, last = self.mean_rate(c)
+        self.assertAlmostEqual(after[0], 0.0, delta=0.02)
+        self.assertAlmostEqual(after[1], 0.0, delta=0.02)
+        self.assertNotIn("no_tempcal", last["flags"])
+
+        with open(tc, "w") as f:
+            f.write("[gyro.x]\npoly = [\"broken\"]\n")
+        c.send({"cmd": "reload"})
+        e = c.next_of("ERROR")
+        self.assertIn("tempcal.toml", e["message"])
+        self.assertIn("old settings kept", e["message"])
+        still, last = self.mean_rate(c)
+        self.assertAlmostEqual(still[0], 0.0, delta=0.02)
+        self.assertNotIn("no_tempcal", last["flags"])
+
+    def test_sighup_reloads(self):
+        d = self.start()
+        os.kill(d.proc.pid, signal.SIGHUP)
+        time.sleep(0.5)
+        self.assertIn("reloaded", d.log_text())
+        self.assertEqual(d.stats()["loop"]["reloads"], 1)
+
+    def test_start_with_invalid_tempcal_runs_uncompensated_and_flags_it(self):
+        d = Daemon.__new__(Daemon)
+        import tempfile
+        tmp = tempfile.mkdtemp(prefix="attituded-it-")
+        with open(os.path.join(tmp, "bad.toml"), "w") as f:
+            f.write("[gyro.q]\n")
+        d = self.start(tempcal='file = "%s"' % os.path.join(tmp, "bad.toml"))
+        a = d.client().request({"cmd": "get"}, "ATTITUDE")
+        self.assertIn("tempcal_invalid", a["flags"])
+        self.assertIn("no_tempcal", a["flags"])
+        self.assertIn("WITHOUT drift compensation", d.log_text())
+        s = d.stats()
+        self.assertFalse(s["tempcal"]["loaded"])
+        self.assertIn("bad.toml", s["tempcal"]["error"])
+
+
+class BadInput(DaemonTest):
+    def test_invalid_json_and_unknown_command_keep_the_connection(self):
+        d = self.start()
+        c = d.client()
+        c.send("this is not json")
+        self.assertEqual(c.next_of("ERROR")["class"], "ERROR")
+        c.send({"cmd": "fly"})
+        self.assertIn("fly", c.next_of("ERROR")["message"])
+        c.send(b"\x00\xff\xfe garbage\n")
+        self.assertEqual(c.next_of("ERROR")["class"], "ERROR")
+        self.assertEqual(c.request({"cmd": "get"}, "ATTITUDE")["class"], "ATTITUDE")
+
+    def test_overlong_line_gets_error_then_close(self):
+        d = self.start()
+        c = d.client()
+        c.send(b"{" + b"x" * 5000)
+        self.assertEqual(c.next()["class"], "ERROR")
+        self.assertTrue(c.closed())
+        # Others are unaffected.
+        self.assertEqual(d.client().request({"cmd": "get"}, "ATTITUDE")["class"], "ATTITUDE")
+
+    def test_half_json_then_close_leaves_others_unaffected(self):
+        d = self.start()
+        c = d.client()
+        c.send(b'{"cmd": "wat')
+        c.close()
+        time.sleep(0.1)
+        self.assertEqual(d.client().request({"cmd": "get"}, "ATTITUDE")["class"], "ATTITUDE")
+
+    def test_client_beyond_max_clients_gets_error_and_is_closed(self):
+        d = self.start(max_clients=4)
+        keep = [d.client() for _ in range(4)]
+        extra = Client(d.sock)  # reads VERSION or ERROR as its first line
+        first = extra.version
+        msg = first if first["class"] == "ERROR" else extra.next()
+        self.assertEqual(msg["class"], "ERROR")
+        self.assertTrue(extra.closed())
+        self.assertEqual(keep[0].request({"cmd": "get"}, "ATTITUDE")["class"], "ATTITUDE")
+
+
+class Load(DaemonTest):
+    def test_32_clients_and_one_that_never_reads(self):
+        d = self.start(socket_extra="send_buffer_bytes = 8192", max_clients=40)
+        stalled = d.client()
+        stalled.send({"cmd": "raw", "rate_hz": 200})  # and never read again
+        clients = [d.client() for _ in range(32)]
+        for c in clients:
+            c.send({"cmd": "watch", "rate_hz": 200})
+        counts = [0] * len(clients)
+        last_seq = [0] * len(clients)
+        stop = time.monotonic() + 4.0
+
+        def reader(i, c):
+            while time.monotonic() < stop:
+                m = c.next()
+                if m["class"] == "ATTITUDE":
+                    assert m["seq"] > last_seq[i]
+                    last_seq[i] = m["seq"]
+                    counts[i] += 1
+
+        threads = [threading.Thread(target=reader, args=(i, c)) for i, c in enumerate(clients)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        s = d.stats()
+        self.assertEqual(s["loop"]["overruns"], 0)
+        self.assertEqual(s["socket"]["clients"], 34)  # 32 watchers, the stalled one, stats
+        self.assertGreater(s["socket"]["dropped_messages"], 0, "the stalled client lost messages")
+        # Every watcher got ~200 Hz for 4 s.
+        self.assertGreater(min(counts), 0.9 * 200 * 4.0 * 0.9)
+
+
+class Attitudectl(DaemonTest):
+    def run_ctl(self, *args):
+        return subprocess.run([ATTITUDECTL, "--socket", self.daemon.sock, *args], capture_output=True,
+                              text=True, timeout=20)
+
+    def test_get_watch_stats_reload(self):
+        self.start(sim='scenario = "rest"\nroll_deg = 15.0')
+        time.sleep(0.5)
+        r = self.run_ctl("--json", "get")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertAlmostEqual(json.loads(r.stdout)["roll"], 15.0, delta=0.5)
+        r = self.run_ctl("get")
+        self.assertIn("roll", r.stdout)
+        r = self.run_ctl("watch", "--rate", "50", "--count", "10")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(len(r.stdout.strip().splitlines()), 10)
+        r = self.run_ctl("stats")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("loop.latency_us.p99", r.stdout)
+        r = self.run_ctl("reload")
+        self.assertEqual(r.returncode, 0, r.stderr)
+
+    def test_no_daemon_is_a_clear_error(self):
+        r = subprocess.run([ATTITUDECTL, "--socket", "/nonexistent/attituded.sock", "get"],
+                           capture_output=True, text=True)
+        self.assertEqual(r.returncode, 3)
+        self.assertIn("is attituded running?", r.stderr)
+
+
+class CheckConfig(unittest.TestCase):
+    def test_check_config(self):
+        import tempfile
+        from attituded_harness import ATTITUDED
+        tmp = tempfile.mkdtemp()
+        good = os.path.join(tmp, "good.toml")
+        bad = os.path.join(tmp, "bad.toml")
+        open(good, "w").write("[loop]\nrate_hz = 100\n")
+        open(bad, "w").write("[loop]\nrate = 100\n")
+        r = subprocess.run([ATTITUDED, "--check-config", "--config", good], capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        r = subprocess.run([ATTITUDED, "--check-config", "--config", bad], capture_output=True, text=True)
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("bad.toml:2: loop.rate: unknown key", r.stderr)
+        r = subprocess.run([ATTITUDED, "--version"], capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0)
+        self.assertIn("attituded", r.stdout)
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
