@@ -15,6 +15,20 @@ include(GNUInstallDirs)
 option(ATT_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(ATT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ATT_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(ATT_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
+# Sanitizers for the whole build, e.g. "address;undefined" or "thread" (tools/ci/sanitizers.sh).
+set(ATT_SANITIZE "" CACHE STRING "Sanitizers: address;undefined, or thread")
+if(ATT_SANITIZE)
+  list(JOIN ATT_SANITIZE "," att_san)
+  add_compile_options(-fsanitize=${att_san} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${att_san})
+endif()
+if(ATT_FUZZ)
+  # Coverage for libFuzzer in every library; the fuzz targets link the driver.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Warnings for our own targets only (third-party headers come in as SYSTEM).
 add_library(att_warnings INTERFACE)
@@ -36,6 +50,9 @@ if(ATT_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+if(ATT_FUZZ AND NOT ATT_BUILD_TESTS)  # with the tests, tests/CMakeLists.txt adds it
+  add_subdirectory(tests/fuzz)
 endif()
 if(ATT_BUILD_BENCH)
   find_package(benchmark REQUIRED)
