@@ -29,3 +29,8 @@ foreach(group Basics Faults Reload BadInput Load Attitudectl CheckConfig)
     LABELS "daemon;integration" TIMEOUT 300)
 endforeach()
 set_tests_properties(attituded_Load PROPERTIES RUN_SERIAL TRUE)
+
+# The real-time loop itself (in-process, on the simulator).
+add_executable(test_rt_loop test_rt_loop.cpp)
+target_link_libraries(test_rt_loop PRIVATE att_daemon GTest::gtest_main att_warnings)
+gtest_discover_tests(test_rt_loop DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "daemon;unit")

@@ -1,0 +1,146 @@
+// The real-time loop on the simulator: its schedule, its accounting of late wake-ups,
+// the allocation-free hand-off of new parameters, and no heap use inside the loop.
+#include <gtest/gtest.h>
+#include <pthread.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <thread>
+
+#include "rt_loop.hpp"
+#include "sensor_stack.hpp"
+
+// Count heap allocations made on the loop thread. The thread is recognised by the id
+// that the simulator's motion profile (called inside the loop's sensor read) records.
+namespace {
+std::atomic<pthread_t> g_loop_thread{};
+std::atomic<bool> g_have_loop_thread{false};
+std::atomic<std::uint64_t> g_loop_allocs{0};
+
+void note_alloc() {
+  if (g_have_loop_thread.load(std::memory_order_relaxed) &&
+      pthread_equal(pthread_self(), g_loop_thread.load(std::memory_order_relaxed)))
+    g_loop_allocs.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+
+// The replacements pair malloc with free by design; GCC cannot see that they replace
+// the global operators and warns when it inlines them.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void* operator new(std::size_t n) {
+  note_alloc();
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace att;
+
+namespace {
+
+struct Rig {
+  std::unique_ptr<SensorStack> sensor;
+  std::unique_ptr<Pipeline> pipeline;
+  std::unique_ptr<io::Handoff> handoff = std::make_unique<io::Handoff>();
+  std::unique_ptr<RtLoop> loop;
+
+  explicit Rig(double rate_hz, const SimFaults& faults = {}) {
+    Config cfg;
+    cfg.sensor.driver = "sim";
+    cfg.sensor.sim.scenario = "rest";
+    cfg.sensor.sim.faults = faults;
+    std::string err;
+    sensor = make_sensor_stack(cfg, &err);
+    EXPECT_TRUE(sensor) << err;
+    // Record the loop thread from inside the sensor read, then keep the profile static.
+    auto still = sim::static_attitude(0.0, 0.0);
+    sensor->sim->scenario().motion = [still](double t_s) {
+      g_loop_thread.store(pthread_self(), std::memory_order_relaxed);
+      g_have_loop_thread.store(true, std::memory_order_relaxed);
+      return still(t_s);
+    };
+    EXPECT_TRUE(sensor->driver->init()) << sensor->driver->last_error();
+    g_have_loop_thread = false;  // init ran on this thread
+    pipeline = std::make_unique<Pipeline>(PipelineParams{});
+    LoopParams lp;
+    lp.rate_hz = rate_hz;
+    lp.priority = 0;
+    loop = std::make_unique<RtLoop>(*sensor->driver, *pipeline, *handoff, lp);
+  }
+  void run_for(double seconds) {
+    std::string err;
+    ASSERT_TRUE(loop->start(&err)) << err;
+    std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+    loop->stop();
+  }
+};
+
+}  // namespace
+
+TEST(RtLoop, KeepsItsScheduleAndMeasuresDtFromTheSamples) {
+  Rig rig(200.0);
+  rig.run_for(1.0);
+  const LoopStats s = rig.loop->stats();
+  // 1 s at 200 Hz: every period is ticked or counted as missed (load-independent).
+  EXPECT_NEAR(static_cast<double>(s.ticks + s.overruns), 200.0, 10.0);
+  EXPECT_EQ(s.samples, s.ticks - s.sensor_errors);
+  EXPECT_EQ(rig.handoff->latest.read().seq, s.samples);
+  // dt is measured: the dts add up to the time between the first and the last sample,
+  // a little under the 1 s run.
+  const double span = s.dt_s.mean * static_cast<double>(s.dt_s.n);
+  EXPECT_NEAR(span, 1.0, 0.05);
+  EXPECT_GT(s.latency.count, 0u);
+  EXPECT_LE(s.latency.min_s, s.latency.quantile_s(0.5));
+  EXPECT_LE(s.latency.quantile_s(0.5), s.latency.quantile_s(0.99));
+}
+
+TEST(RtLoop, NoHeapAllocationInsideTheLoop) {
+  g_loop_allocs = 0;
+  Rig rig(1000.0);
+  rig.run_for(0.5);
+  ASSERT_TRUE(g_have_loop_thread.load()) << "the loop never read the sensor";
+  EXPECT_GT(rig.loop->stats().samples, 300u);
+  EXPECT_EQ(g_loop_allocs.load(), 0u);
+}
+
+TEST(RtLoop, LateWakeupCountsMissedPeriodsAndReAlignsWithoutCatchUpBurst) {
+  // One transfer blocks 200 ms at t = 0.3 s (simulator time), at 200 Hz: 39 or 40 whole
+  // periods are missed, counted as overruns, and not read in a burst afterwards. (A busy
+  // machine may add late wake-ups of its own; they only add to the count.)
+  SimFaults f;
+  f.block = {0.3, 0.2};
+  Rig rig(200.0, f);
+  rig.run_for(1.5);
+  const LoopStats s = rig.loop->stats();
+  EXPECT_GE(s.late_wakeups, 1u);
+  EXPECT_GE(s.overruns, 39u);
+  // Every period is either ticked or counted missed: ~300 in 1.5 s. A catch-up burst
+  // would tick the missed ones too and give ~300 ticks instead of ~260.
+  EXPECT_NEAR(static_cast<double>(s.ticks + s.overruns), 300.0, 15.0);
+  EXPECT_LE(s.ticks, 300u - 39u + 5u);
+}
+
+TEST(RtLoop, ParametersAreSwappedInAndTheOldOnesHandedBack) {
+  Rig rig(500.0);
+  std::string err;
+  ASSERT_TRUE(rig.loop->start(&err)) << err;
+  auto* fresh = new PipelineParams();
+  fresh->filter.mode = FilterMode::paper;
+  ASSERT_TRUE(rig.loop->post_params(fresh));
+  PipelineParams* old = nullptr;
+  for (int i = 0; i < 200 && !old; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    old = rig.loop->take_retired();
+  }
+  rig.loop->stop();
+  ASSERT_EQ(old, fresh) << "the same object comes back";
+  EXPECT_EQ(old->filter.mode, FilterMode::complementary);  // now holding the old settings
+  EXPECT_EQ(rig.pipeline->params().filter.mode, FilterMode::paper);
+  EXPECT_EQ(rig.loop->stats().reloads, 1u);
+  delete old;
+}
