@@ -1,7 +1,8 @@
 # Test layers: core (math, closed forms), config (parsers), drivers (against the
 # simulator), daemon (integration against the real binary), e2e (VM), robustness
-# (load, faults, least privilege), fuzz (libFuzzer targets, only with ATT_FUZZ).
-foreach(dir core config drivers daemon system e2e robustness fuzz)
+# (load, faults, least privilege), fuzz (libFuzzer targets, only with ATT_FUZZ), perf
+# (smoke runs of the bench/ scripts).
+foreach(dir core config drivers daemon system e2e robustness fuzz perf)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
