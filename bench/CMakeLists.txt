@@ -4,3 +4,8 @@ foreach(src ${ATT_BENCH_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE att_config att_core benchmark::benchmark att_warnings)
 endforeach()
+
+# ramp_gen: the seed's temperature-ramp recording from the register-level simulator
+# (bench/temp-ramp runs it, then attitudectl replay).
+add_executable(ramp_gen ramp_gen.cpp)
+target_link_libraries(ramp_gen PRIVATE att_drivers att_config att_core att_warnings)
