@@ -1,0 +1,376 @@
+#!/bin/sh
+# End-to-end test inside the VM (run by the initramfs /init, as root, on a real kernel):
+# attituded on /dev/i2c-0 (i2c-stub, a plain register store preset like an MPU-6050)
+# and vcan0 (SocketCAN). Prints "ok - ..." / "not ok - ..." lines and one verdict line,
+# "E2E: PASS" or "E2E: FAIL <n> check(s) failed". Expected values come from the
+# datasheet scaling and from proto/attituded.dbc, never from the daemon's code.
+#
+# The stub does not emulate a chip: registers keep what is written. Two things a real
+# chip does are done here instead, by writing registers with i2cset:
+#   - live data: a real chip's LSBs never hold still; a background loop rewrites the
+#     14-byte burst every 50 ms with the accel X LSB toggled (1 count = 0.24 mg), so the
+#     driver's stuck_data check (sensor.stuck_after identical bursts) sees live data; pausing it is the
+#     "stuck data" fault.
+#   - DEVICE_RESET self-clears on a chip; on the stub the 0x80 stays until the driver's
+#     configure writes PWR_MGMT_1 = 0x01 (CLKSEL PLL X), which it does before its
+#     read-back, so nothing needs clearing.
+set -u
+E2E=/e2e
+AWK=mawk                       # with a math library (busybox awk has none)
+DBC=$E2E/attituded.dbc
+BUS=0                          # /dev/i2c-0
+ADDR=0x68                      # chip_addr of i2c-stub
+SOCK=/run/attituded.sock
+CFG=/tmp/attituded.toml
+LOG=/tmp/attituded.log
+LOOP_HZ=200                    # loop.rate_hz default (etc/attituded.toml)
+fails=0
+daemon_pid=""
+
+ok() { echo "ok - $*"; }
+bad() { echo "not ok - $*"; fails=$((fails + 1)); }
+# Numeric checks are queued and judged by one awk run per phase (flush): under TCG
+# every process start is expensive.
+CHECKS=/tmp/checks
+: > $CHECKS
+near() { echo "near|$1|$2|$3|$4" >> $CHECKS; }     # DESC VALUE EXPECTED TOL: |VALUE-EXPECTED| <= TOL
+atleast() { echo "min|$1|$2|$3|" >> $CHECKS; }    # DESC VALUE MIN
+flush() {
+  $AWK -F'|' '
+    { v = $3; e = $4; d = v - e; if (d < 0) d = -d
+      good = ($3 != "") && ($1 == "near" ? d <= $5 + 0 : v + 0 >= e + 0)
+      how = $1 == "near" ? "expected " e " +- " $5 : "expected >= " e
+      print (good ? "ok - " : "not ok - ") $2 ": " v " (" how ")"; if (!good) n++ }
+    END { print "#fails " n + 0 }' $CHECKS > /tmp/checks.out
+  while read -r line; do
+    case $line in "#fails "*) fails=$((fails + ${line#\#fails })) ;; *) echo "$line" ;; esac
+  done < /tmp/checks.out
+  : > $CHECKS
+}
+same() { if [ "$2" = "$3" ]; then ok "$1: $2"; else bad "$1: '$2' (expected '$3')"; fi; }
+uptime_s() { read -r u _ < /proc/uptime; echo "$u"; }
+# value of KEY in a key=value file (shell builtins only)
+get() {
+  while IFS= read -r kv; do
+    [ "${kv%%=*}" = "$2" ] && { echo "${kv#*=}"; return; }
+  done < "$1"
+}
+# stats FILE: the daemon's STATS as flat key=value lines (sensor.recoveries=1,
+# sensor.flags=a,b), one jq run
+stats() {
+  attitudectl --json --socket $SOCK stats | jq -r '
+    (paths(scalars) as $p | "\($p | map(tostring) | join("."))=\(getpath($p))"),
+    "sensor.flags=\(.sensor.flags | join(","))"' > "$1"
+}
+# delta KEY FILE0 FILE1: counter increase between two stats files
+delta() { echo $(( $(get "$3" "$1") - $(get "$2" "$1") )); }
+phase() { flush; echo "# $* (uptime $(uptime_s) s)"; }
+
+die() {
+  echo "not ok - $*"
+  echo "--- attituded log ---"; cat $LOG 2>/dev/null; echo "--- end of log ---"
+  echo "E2E: FAIL setup: $*"
+  exit 1
+}
+
+# ---------------------------------------------------------------- kernel set-up
+KMOD=/lib/modules/$(uname -r)/kernel
+for m in net/can/can.ko net/can/can-raw.ko drivers/net/can/dev/can-dev.ko \
+         drivers/net/can/vcan.ko drivers/i2c/i2c-smbus.ko drivers/i2c/i2c-dev.ko; do
+  insmod $KMOD/$m || die "insmod $m"
+done
+insmod $KMOD/drivers/i2c/i2c-stub.ko chip_addr=$ADDR || die "insmod i2c-stub"
+ip link add dev vcan0 type vcan || die "ip link add vcan0"
+ip link set vcan0 up || die "ip link set vcan0 up"
+[ -c /dev/i2c-$BUS ] || die "/dev/i2c-$BUS missing"
+ok "kernel $(uname -r): i2c-stub at $ADDR on /dev/i2c-$BUS, vcan0 up"
+
+# ---------------------------------------------------------------- chip model
+# MPU-6050 at rest at roll/pitch (deg, body FRD, ZYX) with default mounting roll180
+# (chip X forward, chip Z up: chip = (x, -y, -z) of body). Specific force in the body
+# frame f = (sin p, -sin r cos p, -cos r cos p) g, so chip = (sin p, sin r cos p, cos r cos p).
+# Counts (RM-MPU-6000A): accel 4096 LSB/g at AFS_SEL 2 (+-8 g), gyro 16.4 LSB/(deg/s)
+# at FS_SEL 3 (+-2000 deg/s), TEMP_OUT = (T - 36.53) * 340. Big-endian int16.
+ACCEL_LSB_PER_G=4096
+TEMP_C=30.0
+burst_bytes() {  # roll_deg pitch_deg temp_c [lsb_jitter] -> 14 hex bytes from ACCEL_XOUT_H
+  $AWK -v r="$1" -v p="$2" -v tc="$3" -v j="${4:-0}" -v s="$ACCEL_LSB_PER_G" '
+    function be(v) { v = int(v + (v < 0 ? -0.5 : 0.5)); if (v < 0) v += 65536
+                     return sprintf("0x%02x 0x%02x", int(v / 256), v % 256) }
+    BEGIN { d = atan2(0, -1) / 180; r *= d; p *= d
+      print be(sin(p) * s + j), be(sin(r) * cos(p) * s), be(cos(r) * cos(p) * s),
+            be((tc - 36.53) * 340), be(0), be(0), be(0) }'
+}
+# Expected values from those counts and from the physics, as shell variables:
+# EXP_TEMP (degC, TEMP_OUT / 340 + 36.53 of the rounded count) and EXP_ACC1..3 (g, body FRD).
+expect() {  # roll pitch
+  eval "$($AWK -v r="$1" -v p="$2" -v tc="$TEMP_C" 'BEGIN { d = atan2(0, -1) / 180; r *= d; p *= d
+    v = (tc - 36.53) * 340; v = int(v + (v < 0 ? -0.5 : 0.5))
+    printf "EXP_TEMP=%.4f EXP_ACC1=%.4f EXP_ACC2=%.4f EXP_ACC3=%.4f\n", v / 340 + 36.53,
+      sin(p), -sin(r) * cos(p), -cos(r) * cos(p) }')"
+}
+
+set_attitude() {  # roll pitch: the burst the jitter loop keeps writing, and once now
+  burst_bytes "$1" "$2" $TEMP_C 0 > /tmp/burst.0.new && mv /tmp/burst.0.new /tmp/burst.0
+  burst_bytes "$1" "$2" $TEMP_C 1 > /tmp/burst.1.new && mv /tmp/burst.1.new /tmp/burst.1
+  i2cset -y $BUS $ADDR 0x3B $(cat /tmp/burst.0) i
+}
+jitter_loop() {
+  n=0
+  while [ -e /tmp/jitter.on ]; do
+    if [ ! -e /tmp/jitter.pause ]; then
+      i2cset -y $BUS $ADDR 0x3B $(cat /tmp/burst.$((n % 2))) i 2>/dev/null
+      n=$((n + 1))
+    fi
+    usleep 50000
+  done
+}
+
+write_config() {  # WHOAMI list
+  cat > $CFG <<EOF
+[sensor]
+driver = "mpu6050"
+device = "/dev/i2c-$BUS"
+address = $ADDR
+whoami = [$1]
+stuck_after = 200         # 1 s of identical bursts: the jitter loop below is a shell loop
+                          # and may pause a few hundred ms on a loaded TCG host
+[loop]
+priority = 50             # root in the VM: SCHED_FIFO is permitted
+[filter]
+tau_s = 0.25              # short accel time constant, so a step settles in about 2 s
+motion_bias_tau_s = 0.0   # the attitude steps below come with zero gyro rate, which a
+                          # physical chip cannot do; the motion bias estimator would read
+                          # them as gyro bias and the RATES check could not be exact
+[can]
+interface = "vcan0"
+[socket]
+path = "$SOCK"
+EOF
+}
+
+echo "# clocksource $(cat /sys/devices/system/clocksource/clocksource0/current_clocksource), $(nproc) CPUs"
+phase "fault: wrong WHO_AM_I"
+i2cset -y $BUS $ADDR 0x75 0x70 b || die "i2cset WHO_AM_I"
+write_config 0x68
+attituded --config $CFG > /tmp/whoami.log 2>&1 &
+wpid=$!
+( sleep 10; kill $wpid 2>/dev/null ) &
+killer=$!
+wait $wpid
+rc=$?
+kill $killer 2>/dev/null
+if [ $rc -ne 0 ] && [ $rc -lt 128 ]; then ok "wrong WHO_AM_I 0x70: attituded exits $rc"; else bad "wrong WHO_AM_I 0x70: exit status $rc (expected 1..127)"; fi
+if grep -q "WHO_AM_I (0x75) read 0x70" /tmp/whoami.log; then
+  ok "wrong WHO_AM_I: error names the register and value: $(grep WHO_AM_I /tmp/whoami.log | head -n 1)"
+else
+  bad "wrong WHO_AM_I: no clear error; log: $(cat /tmp/whoami.log)"
+fi
+
+# ---------------------------------------------------------------- start at attitude A
+phase "attitude A"
+ROLL_A=20; PITCH_A=-10
+i2cset -y $BUS $ADDR 0x75 0x68 b || die "i2cset WHO_AM_I"
+set_attitude $ROLL_A $PITCH_A || die "i2cset burst"
+touch /tmp/jitter.on
+jitter_loop &
+jitter_pid=$!
+attituded --config $CFG > $LOG 2>&1 &
+daemon_pid=$!
+for i in $(seq 50); do [ -S $SOCK ] && break; sleep 0.1; done
+[ -S $SOCK ] || die "attituded did not create $SOCK"
+kill -0 $daemon_pid 2>/dev/null || die "attituded exited"
+ok "attituded running (pid $daemon_pid) on /dev/i2c-$BUS and vcan0"
+sleep 2   # filter settling: 8 tau_s
+
+# rate_phase NAME SECONDS: capture CAN for SECONDS, measure loop ticks over the same
+# time; leaves /tmp/NAME.sum (CAN summary) and LOOP_RATE (ticks/s)
+capture() {
+  candump -L any > /tmp/$1.log 2>/tmp/$1.err &
+  cpid=$!
+  t0=$(uptime_s); stats /tmp/$1.st0; k0=$(get /tmp/$1.st0 loop.ticks)
+  sleep $2
+  t1=$(uptime_s); stats /tmp/$1.st1; k1=$(get /tmp/$1.st1 loop.ticks)
+  kill $cpid; wait $cpid 2>/dev/null
+  $AWK -f $E2E/can-decode.awk $DBC /tmp/$1.log > /tmp/$1.dec
+  $AWK -f $E2E/can-summary.awk /tmp/$1.dec > /tmp/$1.sum
+  LOOP_RATE=$($AWK -v a=$k0 -v b=$k1 -v t0=$t0 -v t1=$t1 'BEGIN { printf "%.1f", (b - a) / (t1 - t0) }')
+}
+
+# DBC facts, as shell variables: DBC_ID_<msg> (decimal) and DBC_RATE_<msg> (Hz, from
+# GenMsgCycleTime in ms), read from the DBC once.
+eval "$($AWK '$1 == "BO_" { m = $3; sub(/:$/, "", m); name[$2] = m; print "DBC_ID_" m "=" $2 }
+  $1 == "BA_" && $2 == "\"GenMsgCycleTime\"" && $3 == "BO_" { c = $5; sub(/;$/, "", c); rate[$4] = 1000 / c }
+  END { for (id in rate) print "DBC_RATE_" name[id] "=" rate[id] }' $DBC)"
+
+check_frames() {  # capture-name roll pitch
+  s=/tmp/$1.sum
+  same "$1: frames of no DBC message" "$(get $s unknown)" 0
+  base=256   # can.base_id default 0x100; IDs base + 0..2 (DBC comment)
+  i=0
+  for m in ATTITUDE RATES ACCEL_TEMP; do
+    eval "id=\$DBC_ID_$m rate=\$DBC_RATE_$m"
+    same "$1: $m id = base_id + $i" "$(get $s $m.id)" $((base + i))
+    same "$1: $m id in the DBC" "$id" $((base + i))
+    near "$1: $m rate, Hz (DBC GenMsgCycleTime)" "$(get $s $m.rate_hz)" "$rate" "$((rate / 20))"
+    same "$1: $m rolling-counter breaks (+1 per frame, 15 -> 0)" "$(get $s $m.counter_breaks)" 0
+    same "$1: $m frames with a length other than the DBC's" "$(get $s $m.bad_dlc)" 0
+    i=$((i + 1))
+  done
+  # Angles: filter output at rest; 0.3 deg covers the count rounding (0.01 deg) and the
+  # residual of the exponential settling.
+  near "$1: CAN roll, deg" "$(get $s ATTITUDE.mean.Roll)" "$2" 0.3
+  near "$1: CAN pitch, deg" "$(get $s ATTITUDE.mean.Pitch)" "$3" 0.3
+  near "$1: CAN roll, largest of all frames, deg" "$(get $s ATTITUDE.max.Roll)" "$2" 0.3
+  near "$1: CAN roll, smallest of all frames, deg" "$(get $s ATTITUDE.min.Roll)" "$2" 0.3
+  expect $2 $3
+  for a in 1 2 3; do
+    case $a in 1) sig=X ;; 2) sig=Y ;; 3) sig=Z ;; esac
+    eval "exp=\$EXP_ACC$a"
+    near "$1: CAN Acc$sig, g" "$(get $s ACCEL_TEMP.mean.Acc$sig)" "$exp" 0.002
+    near "$1: CAN Rate$sig, deg/s (chip at rest)" "$(get $s RATES.mean.Rate$sig)" 0 0.0625
+  done
+  near "$1: CAN Temperature, degC" "$(get $s ACCEL_TEMP.mean.Temperature)" "$EXP_TEMP" 0.05
+  same "$1: frames with stuck_data (Status bit 9)" "$(get $s ATTITUDE.status_bit.9)" 0
+  same "$1: frames with sensor_fault (Status bit 8)" "$(get $s ATTITUDE.status_bit.8)" 0
+  atleast "$1: frames with at_rest (Status bit 6)" "$(get $s ATTITUDE.status_bit.6)" 1
+}
+
+check_socket() {  # label roll pitch
+  attitudectl --json --socket $SOCK get | jq -r '"class=\(.class)", "roll=\(.roll)", "pitch=\(.pitch)",
+    "temp=\(.temp)", "accel1=\(.accel[0])", "accel2=\(.accel[1])", "accel3=\(.accel[2])"' > /tmp/get
+  expect $2 $3
+  same "$1: socket get class" "$(get /tmp/get class)" ATTITUDE
+  near "$1: socket roll, deg" "$(get /tmp/get roll)" "$2" 0.3
+  near "$1: socket pitch, deg" "$(get /tmp/get pitch)" "$3" 0.3
+  near "$1: socket temp, degC" "$(get /tmp/get temp)" "$EXP_TEMP" 0.01
+  for a in 1 2 3; do
+    eval "exp=\$EXP_ACC$a"
+    near "$1: socket accel[$((a - 1))], g" "$(get /tmp/get accel$a)" "$exp" 0.002
+  done
+  attitudectl --json --socket $SOCK watch --rate 20 --duration 1 > /tmp/watch.json
+  n=$(jq -r 'select(.class == "ATTITUDE") | .seq' /tmp/watch.json | wc -l)
+  near "$1: socket watch --rate 20 for 1 s, messages" "$n" 20 3
+  # seq counts loop samples: at 20 Hz from a 200 Hz loop it advances by 10 on average
+  step=$(jq -r 'select(.class == "ATTITUDE") | .seq' /tmp/watch.json | $AWK 'NR == 1 { a = $1 } { b = $1; n++ } END { if (n > 1) printf "%.2f", (b - a) / (n - 1) }')
+  near "$1: socket watch mean seq step at 20 Hz of a $LOOP_HZ Hz loop" "$step" $((LOOP_HZ / 20)) 1
+  bad_roll=$(jq -r 'select(.class == "ATTITUDE") | .roll' /tmp/watch.json | $AWK -v e="$2" '{ d = $1 - e; if (d < 0) d = -d; if (d > 0.3) n++ } END { print n + 0 }')
+  same "$1: socket watch messages with roll off by > 0.3 deg" "$bad_roll" 0
+}
+
+capture attA 2
+check_frames attA $ROLL_A $PITCH_A
+near "attA: loop ticks/s" "$LOOP_RATE" $LOOP_HZ $((LOOP_HZ / 10))
+check_socket attA $ROLL_A $PITCH_A
+stats /tmp/st
+same "attA: sensor state" "$(get /tmp/st sensor.state)" running
+same "attA: sensor flags" "$(get /tmp/st sensor.flags)" ""
+same "attA: sensor.i2c_errors (SMBus I2C-block reads on i2c-stub)" "$(get /tmp/st sensor.i2c_errors)" 0
+
+# ---------------------------------------------------------------- data follows a change
+phase "attitude B"
+ROLL_B=-35; PITCH_B=25
+set_attitude $ROLL_B $PITCH_B
+sleep 2
+capture attB 2
+check_frames attB $ROLL_B $PITCH_B
+check_socket attB $ROLL_B $PITCH_B
+
+# ---------------------------------------------------------------- fault: stuck data
+phase "fault: stuck data"
+stats /tmp/st0
+touch /tmp/jitter.pause
+sleep 2                     # 400 identical bursts > stuck_after 200
+stats /tmp/st1
+capture stuck 1
+rm -f /tmp/jitter.pause
+sleep 1
+stats /tmp/st2
+case ",$(get /tmp/st1 sensor.flags)," in
+  *,stuck_data,*) ok "stuck: stats sensor.flags has stuck_data while the burst holds still" ;;
+  *) bad "stuck: sensor.flags '$(get /tmp/st1 sensor.flags)' lacks stuck_data" ;;
+esac
+same "stuck: sensor.stuck_events" "$(delta sensor.stuck_events /tmp/st0 /tmp/st1)" 1
+atleast "stuck: CAN frames with stuck_data (Status bit 9) in 1 s" "$(get /tmp/stuck.sum ATTITUDE.status_bit.9)" 50
+near "stuck: loop ticks/s" "$LOOP_RATE" $LOOP_HZ $((LOOP_HZ / 10))
+same "stuck: flags after the data moves again" "$(get /tmp/st2 sensor.flags)" ""
+
+# ---------------------------------------------------------------- fault: chip reset
+# A brown-out puts the registers the driver owns back to their power-on values:
+# PWR_MGMT_1 = 0x40 (SLEEP), GYRO_CONFIG = ACCEL_CONFIG = CONFIG = 0.
+phase "fault: chip reset"
+stats /tmp/st0
+i2cset -y $BUS $ADDR 0x6B 0x40 b && i2cset -y $BUS $ADDR 0x1B 0x00 b &&
+  i2cset -y $BUS $ADDR 0x1C 0x00 b && i2cset -y $BUS $ADDR 0x1A 0x00 b || bad "reset: i2cset"
+sleep 1
+capture reset 2
+stats /tmp/st1
+d() { delta "$1" /tmp/st0 /tmp/st1; }
+atleast "reset: sensor.config_mismatches (round-robin read-back noticed it)" "$(d sensor.config_mismatches)" 1
+same "reset: sensor.faults" "$(d sensor.faults)" 1
+same "reset: sensor.reinits" "$(d sensor.reinits)" 1
+same "reset: sensor.recoveries" "$(d sensor.recoveries)" 1
+same "reset: sensor state after recovery" "$(get /tmp/st1 sensor.state)" running
+same "reset: sensor flags after recovery" "$(get /tmp/st1 sensor.flags)" ""
+same "reset: PWR_MGMT_1 rewritten by the driver" "$(i2cget -y $BUS $ADDR 0x6B b)" 0x01
+same "reset: ACCEL_CONFIG rewritten (AFS_SEL 2, +-8 g)" "$(i2cget -y $BUS $ADDR 0x1C b)" 0x10
+same "reset: GYRO_CONFIG rewritten (FS_SEL 3, +-2000 deg/s)" "$(i2cget -y $BUS $ADDR 0x1B b)" 0x18
+near "reset: loop ticks/s after the re-initialisation" "$LOOP_RATE" $LOOP_HZ $((LOOP_HZ / 10))
+check_frames reset $ROLL_B $PITCH_B
+
+# ---------------------------------------------------------------- fault: vcan0 down, up
+phase "fault: vcan0 down, up"
+stats /tmp/st0
+candump -L any > /tmp/updown.log 2>/tmp/updown.err &
+cpid=$!
+sleep 1
+ip link set vcan0 down || bad "ip link set vcan0 down"
+t0=$(uptime_s); stats /tmp/stdown
+sleep 2
+t1=$(uptime_s); stats /tmp/st1
+ip link set vcan0 up || bad "ip link set vcan0 up"
+sleep 2.5                   # reopen attempts every 1 s
+stats /tmp/st2
+kill $cpid; wait $cpid 2>/dev/null
+$AWK -f $E2E/can-decode.awk $DBC /tmp/updown.log > /tmp/updown.dec
+$AWK -f $E2E/can-summary.awk /tmp/updown.dec > /tmp/updown.sum
+same "can down: stats can.state" "$(get /tmp/st1 can.state)" down
+same "can down: can.went_down" "$(delta can.went_down /tmp/st0 /tmp/st1)" 1
+atleast "can down: can.dropped_down over 2 s (3 x 100 Hz)" "$(delta can.dropped_down /tmp/stdown /tmp/st1)" 500
+atleast "can down: can.open_failures (retries while down)" "$(delta can.open_failures /tmp/stdown /tmp/st1)" 1
+near "can down: loop ticks/s" "$($AWK -v a=$(get /tmp/stdown loop.ticks) -v b=$(get /tmp/st1 loop.ticks) -v t0=$t0 -v t1=$t1 'BEGIN { printf "%.1f", (b - a) / (t1 - t0) }')" $LOOP_HZ $((LOOP_HZ / 10))
+same "can up: stats can.state" "$(get /tmp/st2 can.state)" up
+atleast "can up: can.frames_sent after up" "$(delta can.frames_sent /tmp/st1 /tmp/st2)" 300
+atleast "can up/down: ATTITUDE gap in candump, s" "$(get /tmp/updown.sum ATTITUDE.max_gap_s)" 1.5
+same "can up/down: rolling-counter breaks (DBC: +1 per frame sent)" "$(get /tmp/updown.sum ATTITUDE.counter_breaks)" 0
+capture resumed 1
+near "can up: ATTITUDE rate after up, Hz" "$(get /tmp/resumed.sum ATTITUDE.rate_hz)" $DBC_RATE_ATTITUDE $((DBC_RATE_ATTITUDE / 20))
+
+# ---------------------------------------------------------------- fault: unload i2c-stub
+# i2c-dev holds a reference on the adapter's module while /dev/i2c-0 is open, so the
+# kernel refuses the unload: this fault cannot be injected while the daemon runs.
+if rmmod i2c_stub 2>/tmp/rmmod.err; then
+  bad "rmmod i2c_stub succeeded while attituded holds /dev/i2c-0"
+else
+  ok "rmmod i2c_stub refused while attituded holds /dev/i2c-0: $(cat /tmp/rmmod.err)"
+fi
+kill -0 $daemon_pid 2>/dev/null && ok "attituded still running" || bad "attituded died"
+
+# ---------------------------------------------------------------- clean stop
+phase "stop"
+kill -TERM $daemon_pid
+wait $daemon_pid
+rc=$?
+same "SIGTERM: attituded exit status" $rc 0
+[ -e $SOCK ] && bad "socket $SOCK left behind" || ok "socket removed on exit"
+rm -f /tmp/jitter.on
+wait $jitter_pid 2>/dev/null
+if rmmod i2c_stub 2>/tmp/rmmod.err; then ok "rmmod i2c_stub once the daemon has closed the device"; else bad "rmmod i2c_stub after exit: $(cat /tmp/rmmod.err)"; fi
+
+flush
+if [ $fails -eq 0 ]; then
+  echo "E2E: PASS"
+else
+  echo "--- attituded log ---"; cat $LOG; echo "--- end of log ---"
+  echo "E2E: FAIL $fails check(s) failed"
+fi
