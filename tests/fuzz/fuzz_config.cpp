@@ -1,0 +1,30 @@
+// attituded.toml parser (daemon/config/config.hpp): the daemon's and attitudectl's config.
+// Properties: never throws or crashes; a rejected file has at least one error and every
+// error names the file; an accepted one holds values inside the documented ranges.
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "config.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
+  std::vector<att::ConfigError> errors;
+  const auto cfg = att::parse_config(text, "fuzz.toml", &errors);
+  if (!cfg) {
+    if (errors.empty()) std::abort();
+    for (const auto& e : errors)
+      if (e.message.rfind("fuzz.toml", 0) != 0) std::abort();
+    return 0;
+  }
+  if (!errors.empty()) std::abort();
+  // Ranges from etc/attituded.toml.
+  if (!(cfg->loop.rate_hz >= 1.0 && cfg->loop.rate_hz <= 1000.0)) std::abort();
+  if (cfg->socket.max_clients < 1 || cfg->socket.path.empty() || cfg->socket.path.size() > 107)
+    std::abort();
+  if (cfg->can.base_id > 0x7FD) std::abort();
+  if (!std::isfinite(cfg->filter.tau_s)) std::abort();
+  return 0;
+}

@@ -1,0 +1,83 @@
+#!/usr/bin/env bash
+# Fuzz every parser of outside input (tests/fuzz) for a bounded time each.
+#   tools/ci/fuzz.sh [seconds-per-target] [build-dir]     (default 60 s, build-fuzz)
+# Builds the libFuzzer targets with clang-14 (-fsanitize=fuzzer,address,undefined),
+# then runs them two at a time (FUZZ_JOBS) from the seed corpora in
+# tests/fuzz/corpus/<target>/; new inputs go to <build>/corpus/<target>, never into the
+# repo. Fails on a crash, a sanitizer report, a leak, a timeout (> 10 s for one input) or
+# an out-of-memory (> 2 GiB); the input that did it is left in <build>/artifacts/.
+# Prints, per target, executions, coverage (libFuzzer cov:/ft:) and exec/s.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+secs=${1:-60}
+build=${2:-build-fuzz}
+jobs=${FUZZ_JOBS:-2}
+start=$(date +%s)
+
+bash tools/deps.sh build
+missing=()
+for p in clang-14 libclang-rt-14-dev; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "fuzz.sh: installing ${missing[*]}" >&2
+  sudo=""; [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -qq
+  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DATT_FUZZ=ON -DATT_BUILD_TESTS=OFF -DATT_BUILD_BENCH=OFF -DATT_WERROR=ON >/dev/null
+cmake --build "$build" -j2 --target fuzz_all
+built=$(date +%s)
+
+targets=(command config tempcal csv dbc socket_server)
+mkdir -p "$build/artifacts" "$build/logs"
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+
+run_one() {
+  local t=$1
+  mkdir -p "$build/corpus/$t"
+  # Lines of the socket protocol are at most 4 KiB; let the server fuzzer go past it.
+  local max_len=4096
+  if [ "$t" = socket_server ]; then max_len=12000; fi
+  "$build/tests/fuzz/fuzz_$t" -max_total_time="$secs" -rss_limit_mb=2048 -timeout=10 \
+    -max_len=$max_len -print_final_stats=1 -artifact_prefix="$build/artifacts/$t-" \
+    "$build/corpus/$t" "tests/fuzz/corpus/$t" >"$build/logs/$t.log" 2>&1
+}
+
+pids=(); names=(); failed=()
+for t in "${targets[@]}"; do
+  run_one "$t" &
+  pids+=($!); names+=("$t")
+  if [ ${#pids[@]} -ge "$jobs" ]; then
+    wait "${pids[0]}" || failed+=("${names[0]}")
+    pids=("${pids[@]:1}"); names=("${names[@]:1}")
+  fi
+done
+for i in "${!pids[@]}"; do wait "${pids[$i]}" || failed+=("${names[$i]}"); done
+
+printf '%-14s %12s %8s %8s %8s %7s\n' target executions cov ft exec/s corpus
+for t in "${targets[@]}"; do
+  log="$build/logs/$t.log"
+  last=$(grep -E '^#[0-9]+' "$log" | tail -1 || true)
+  execs=$(grep -oE 'stat::number_of_executed_units: [0-9]+' "$log" | awk '{print $2}' || true)
+  eps=$(grep -oE 'stat::average_exec_per_sec: [0-9]+' "$log" | awk '{print $2}' || true)
+  cov=$(sed -nE 's/.* cov: ([0-9]+).*/\1/p' <<<"$last" || true)
+  ft=$(sed -nE 's/.* ft: ([0-9]+).*/\1/p' <<<"$last" || true)
+  corp=$(sed -nE 's/.* corp: ([0-9]+).*/\1/p' <<<"$last" || true)
+  printf '%-14s %12s %8s %8s %8s %7s\n' "$t" "${execs:--}" "${cov:--}" "${ft:--}" "${eps:--}" "${corp:--}"
+done
+
+dur=$(( $(date +%s) - start ))
+if [ ${#failed[@]} -gt 0 ]; then
+  for t in "${failed[@]}"; do
+    echo "--- fuzz_$t failed; log $build/logs/$t.log:" >&2
+    grep -E 'ERROR|SUMMARY|runtime error|Test unit written|deadly signal' "$build/logs/$t.log" | head -20 >&2
+  done
+  echo "tools/ci/fuzz.sh: FAILED (${failed[*]}) after ${dur} s" >&2
+  exit 1
+fi
+echo "tools/ci/fuzz.sh: all ${#targets[@]} targets clean, ${secs} s each, build $(( built - start )) s, total ${dur} s"

@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# Static analysis of the project's own code (daemon/, drivers/, tools/):
+#   clang-tidy-14 with the checked-in .clang-tidy (every finding an error), and
+#   cppcheck (warning, performance, portability; --error-exitcode).
+# Uses compile_commands.json of a clang configure in build-tidy (nothing is compiled).
+# Usage: tools/ci/static-analysis.sh [--format] [build-dir]
+#   --format  also check clang-format-14 (.clang-format) on the C++ sources; off by
+#             default until the tree has been formatted once.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+format=0
+if [ "${1:-}" = --format ]; then format=1; shift; fi
+build=${1:-build-tidy}
+start=$(date +%s)
+
+bash tools/deps.sh build
+missing=()
+for p in clang-14 clang-tidy-14 clang-tools-14 clang-format-14 cppcheck; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "static-analysis.sh: installing ${missing[*]}" >&2
+  sudo=""; [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -qq
+  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DATT_BUILD_TESTS=OFF -DATT_BUILD_BENCH=OFF >/dev/null
+status=0
+
+# clang-tidy: every translation unit of daemon/, drivers/, tools/ in the database.
+files=$(python3 -c '
+import json, sys
+for e in json.load(open(sys.argv[1] + "/compile_commands.json")):
+    f = e["file"]
+    if any("/%s/" % d in f for d in ("daemon", "drivers", "tools")): print(f)' "$build" | sort -u)
+echo "static-analysis.sh: clang-tidy on $(wc -w <<<"$files") files"
+if ! run-clang-tidy-14 -p "$build" -j 2 -quiet $files >"$build/clang-tidy.log" 2>&1; then
+  grep -E "(warning|error):" "$build/clang-tidy.log" | sort -u | head -100 >&2
+  echo "static-analysis.sh: clang-tidy FAILED (full log $build/clang-tidy.log)" >&2
+  status=1
+else
+  echo "static-analysis.sh: clang-tidy clean"
+fi
+
+# cppcheck: same translation units, project headers only (-isystem ones are skipped).
+if ! cppcheck --project="$build/compile_commands.json" --std=c++20 -j 2 --quiet \
+       --enable=warning,performance,portability --inline-suppr --error-exitcode=1 \
+       --suppress=missingIncludeSystem --suppress='*:/usr/*' \
+       --file-filter='*/daemon/*' --file-filter='*/drivers/*' --file-filter='*/tools/*' \
+       >"$build/cppcheck.log" 2>&1; then
+  cat "$build/cppcheck.log" >&2
+  echo "static-analysis.sh: cppcheck FAILED" >&2
+  status=1
+else
+  echo "static-analysis.sh: cppcheck clean"
+fi
+
+if [ $format -eq 1 ]; then
+  if git ls-files '*.cpp' '*.hpp' | xargs clang-format-14 --dry-run --Werror >"$build/format.log" 2>&1; then
+    echo "static-analysis.sh: clang-format clean"
+  else
+    grep -E "error:" "$build/format.log" | cut -d: -f1 | sort -u | head -50 >&2
+    echo "static-analysis.sh: clang-format FAILED (run clang-format-14 -i on those files)" >&2
+    status=1
+  fi
+fi
+
+dur=$(( $(date +%s) - start ))
+if [ $status -ne 0 ]; then echo "tools/ci/static-analysis.sh: FAILED after ${dur} s" >&2; exit 1; fi
+echo "tools/ci/static-analysis.sh: clean in ${dur} s"
