@@ -2,6 +2,12 @@
 // One function per attitudectl subcommand; main.cpp only parses options.
 #include <cstdint>
 #include <string>
+#include <vector>
+
+namespace att::calib {
+struct FitResult;
+class Calibrator;
+}
 
 namespace att::ctl {
 
@@ -33,5 +39,39 @@ int run_reload(const ClientOptions& o);
 int run_stream(const ClientOptions& o, const StreamOptions& s, bool raw);
 // Renders replay output (CSV text) to a PNG with gnuplot. Returns an exit code.
 int plot_replay(const std::string& att_csv, const std::string& png);
+
+// Temperature calibration (calib/calib.hpp holds the logic).
+struct RecordOptions {
+  std::string output;        // raw CSV in the replay format
+  double duration_s = 0.0;   // stop after this long (0 = until Ctrl-C)
+  double rate_hz = 0.0;      // RAW rate (0 = every sample)
+};
+int run_record(const ClientOptions& c, const RecordOptions& o);
+struct FitCommon {
+  std::string output;        // tempcal TOML
+  int order = 1;             // polynomial order, 1..3
+  double bin_c = 0.5;        // temperature bin width, degC
+  double min_span_c = 10.0;  // refuse a narrower range unless force
+  bool force = false;
+};
+struct CalibrateOptions {
+  FitCommon fit;
+  double max_duration_s = 3600.0;  // stop here even when the span is not reached, s
+  double rate_hz = 0.0;            // RAW rate (0 = every sample)
+  bool reload = false;             // ask the daemon to load the new file
+};
+int run_calibrate(const ClientOptions& c, const CalibrateOptions& o);
+struct FitOptions {
+  FitCommon fit;
+  std::string input;               // raw CSV, - for stdin
+  std::string plot;                // PNG of bias against temperature with the fit
+  std::vector<double> two_point;   // T1 T2 (degC): the seed's two-point line instead
+};
+int run_fit(const FitOptions& o);
+int plot_fit(const calib::FitResult& fit, const std::string& png);
+// Fit (or two-point line), span check, report on stdout, tempcal written atomically.
+// Returns an exit code; *fit gets the result when there is one (also when refused).
+int write_tempcal_fit(const calib::Calibrator& cal, const FitCommon& o, bool two_point,
+                      const std::string& source, calib::FitResult* fit);
 
 }  // namespace att::ctl

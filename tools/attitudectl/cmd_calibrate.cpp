@@ -1,0 +1,131 @@
+// attitudectl calibrate: the guided temperature calibration. The sensor stays still
+// while its temperature changes; the RAW stream is binned by temperature with motion
+// rejected, and at the span (or the time limit) each chip axis gets its polynomial.
+#include <unistd.h>
+
+#include <climits>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+
+#include "calib/calib.hpp"
+#include "commands.hpp"
+#include "raw_stream.hpp"
+
+namespace att::ctl {
+namespace {
+
+std::string progress_text(const calib::Progress& p, double min_span_c, double elapsed_s) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "%6.0f s  T %6.2f °C  span %5.2f/%.1f °C  bins %zu (%zu..%zu samples)  %+6.2f °C/min  %s  motion segments %zu",
+                elapsed_s, p.temp_c, p.span_c, min_span_c, p.bins, p.bin_min_samples, p.bin_max_samples,
+                p.rate_c_per_min, p.motion ? "MOTION" : "still ", p.motion_segments);
+  return buf;
+}
+
+// Stops the stream, asks the daemon to reload, and checks that it loaded this file.
+int reload_daemon(RawStream& raw, const std::string& output) {
+  Client& c = raw.client();
+  std::string err, line;
+  if (!c.send({{"cmd", "raw"}, {"enable", false}}, &err) || !c.send({{"cmd", "reload"}}, &err)) {
+    std::cerr << "attitudectl: reload: " << err << "\n";
+    return kExitNoDaemon;
+  }
+  for (;;) {
+    auto j = c.next(10000, &line, &err);
+    if (!j) {
+      std::cerr << "attitudectl: reload: " << (err.empty() ? "interrupted" : err) << "\n";
+      return kExitNoDaemon;
+    }
+    const std::string cls = j->value("class", "");
+    if (cls == "ERROR") {
+      std::cerr << "attitudectl: reload: daemon: " << j->value("message", std::string("error")) << "\n";
+      return kExitDaemonError;
+    }
+    if (cls == "RELOAD") break;
+  }
+  // The daemon loads the file its config names; say so when that is another file.
+  if (!c.send({{"cmd", "stats"}}, &err)) return kExitNoDaemon;
+  for (;;) {
+    auto j = c.next(5000, &line, &err);
+    if (!j) break;
+    if (j->value("class", "") != "STATS") continue;
+    const auto tc = j->value("tempcal", nlohmann::json::object());
+    const std::string file = tc.value("file", "");
+    // A relative name is relative to the daemon's config: compare the file names only.
+    auto base = [](const std::string& p) { return p.substr(p.rfind('/') + 1); };
+    char a[PATH_MAX], b[PATH_MAX];
+    const bool same = file.empty() ? false
+                      : file[0] != '/' ? base(file) == base(output)
+                                       : ::realpath(file.c_str(), a) && ::realpath(output.c_str(), b) &&
+                                             std::string(a) == std::string(b);
+    if (!same) {
+      std::cerr << "attitudectl: warning: the daemon reloaded, but its tempcal file is \""
+                << file << "\", not " << output << " (set [tempcal] file in attituded.toml)\n";
+    } else if (!tc.value("loaded", false)) {
+      std::cerr << "attitudectl: warning: the daemon did not load " << output << ": " << tc.value("error", "") << "\n";
+      return kExitDaemonError;
+    }
+    break;
+  }
+  std::cerr << "reloaded: the daemon compensates with " << output << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int run_calibrate(const ClientOptions& c, const CalibrateOptions& o) {
+  RawStream raw;
+  if (int rc = start_raw_stream(&raw, c.socket, o.rate_hz)) return rc;
+  std::string err;
+  calib::CalibParams p;
+  p.order = o.fit.order;
+  p.bin_c = o.fit.bin_c;
+  calib::Calibrator cal(p);
+  std::cerr << "Keep the sensor still while it warms up or cools down: the run needs "
+            << o.fit.min_span_c << " °C of temperature change (at most " << o.max_duration_s
+            << " s). Motion is detected and left out. Ctrl-C stops and fits what was collected.\n";
+
+  const bool tty = isatty(STDERR_FILENO) == 1;
+  const double t0 = monotonic_s();
+  double last_print = -1e9;
+  const char* why = "interrupted";
+  ImuSample s;
+  while (!stop_requested()) {
+    const double elapsed = monotonic_s() - t0;
+    if (elapsed >= o.max_duration_s) {
+      why = "maximum duration reached";
+      break;
+    }
+    const auto r = raw.next(200, &s, &err);
+    if (r == RawStream::Next::error) {
+      std::cerr << (tty ? "\n" : "") << "attitudectl: " << err << "\n";
+      return kExitNoDaemon;
+    }
+    if (r == RawStream::Next::sample) cal.add(s);
+    if (elapsed - last_print >= (tty ? 0.25 : 5.0)) {
+      last_print = elapsed;
+      const auto pr = cal.progress();
+      std::cerr << (tty ? "\r" : "") << progress_text(pr, o.fit.min_span_c, elapsed) << (tty ? "\033[K" : "\n")
+                << std::flush;
+      if (pr.span_c >= o.fit.min_span_c && o.fit.min_span_c > 0) {
+        why = "temperature span reached";
+        break;
+      }
+    }
+  }
+  cal.finish();
+  std::cerr << (tty ? "\n" : "") << "stopped: " << why << "; "
+            << progress_text(cal.progress(), o.fit.min_span_c, monotonic_s() - t0) << "\n";
+  if (raw.gaps().gaps)
+    std::cerr << "attitudectl: warning: " << raw.gaps().gaps << " seq gap(s) in the RAW stream (~"
+              << raw.gaps().missing << " samples missed)\n";
+  std::cerr << calib::motion_report(cal);
+  const int rc = write_tempcal_fit(cal, o.fit, false, "attituded RAW stream (" + c.socket + ")", nullptr);
+  if (rc != 0 || !o.reload) return rc;
+  return reload_daemon(raw, o.fit.output);
+}
+
+}  // namespace att::ctl

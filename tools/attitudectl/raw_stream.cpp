@@ -1,0 +1,107 @@
+#include "raw_stream.hpp"
+
+#include <signal.h>
+#include <time.h>
+
+#include <iostream>
+
+#include "commands.hpp"
+
+namespace att::ctl {
+
+double monotonic_s() {
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+namespace {
+
+volatile sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+// The first reply of class `want`, skipping stream lines; ERROR is an error.
+std::optional<nlohmann::json> reply(Client& c, const char* want, std::string* error) {
+  std::string line;
+  for (int i = 0; i < 10000; ++i) {
+    auto j = c.next(5000, &line, error);
+    if (!j) {
+      if (error->empty()) *error = "interrupted";
+      return std::nullopt;
+    }
+    const std::string cls = j->value("class", "");
+    if (cls == "ERROR") {
+      *error = "daemon: " + j->value("message", std::string("error"));
+      return std::nullopt;
+    }
+    if (cls == want) return j;
+  }
+  *error = std::string("no ") + want + " reply from the daemon";
+  return std::nullopt;
+}
+
+}  // namespace
+
+bool stop_requested() { return g_stop != 0; }
+
+int start_raw_stream(RawStream* raw, const std::string& socket, double rate_hz) {
+  signal(SIGINT, on_signal);
+  signal(SIGTERM, on_signal);
+  std::string err;
+  if (raw->start(socket, rate_hz, &err)) return 0;
+  std::cerr << "attitudectl: " << err << "\n";
+  return err.rfind("daemon:", 0) == 0 ? kExitDaemonError : kExitNoDaemon;
+}
+
+bool RawStream::start(const std::string& socket, double rate_hz, std::string* error) {
+  if (!client_.connect(socket, error)) return false;
+  if (!client_.send({{"cmd", "stats"}}, error)) return false;
+  auto stats = reply(client_, "STATS", error);
+  if (!stats) return false;
+  loop_rate_hz_ = stats->contains("loop") ? (*stats)["loop"].value("rate_hz", 0.0) : 0.0;
+  nlohmann::json cmd = {{"cmd", "raw"}};
+  if (rate_hz > 0.0) cmd["rate_hz"] = rate_hz;
+  if (!client_.send(cmd, error)) return false;
+  auto watch = reply(client_, "WATCH", error);
+  if (!watch) return false;
+  rate_hz_ = watch->contains("raw") ? (*watch)["raw"].value("rate_hz", 0.0) : 0.0;
+  gaps_ = calib::seq_gaps_for(loop_rate_hz_, rate_hz_);
+  return true;
+}
+
+RawStream::Next RawStream::next(int timeout_ms, ImuSample* out, std::string* error) {
+  std::string line;
+  auto j = client_.next(timeout_ms, &line, error);
+  if (!j) {
+    if (error->empty() || error->rfind("timed out", 0) == 0) {
+      error->clear();
+      return Next::idle;
+    }
+    return Next::error;
+  }
+  const std::string cls = j->value("class", "");
+  if (cls == "ERROR") {
+    *error = "daemon: " + j->value("message", std::string("error"));
+    return Next::error;
+  }
+  if (cls != "RAW") return Next::idle;
+  const auto& a = (*j)["accel"];
+  const auto& g = (*j)["gyro"];
+  if (!a.is_array() || a.size() != 3 || !g.is_array() || g.size() != 3 || !j->contains("t") || !j->contains("temp")) {
+    *error = "daemon sent a RAW line without t/accel/gyro/temp: " + line;
+    return Next::error;
+  }
+  try {
+    out->t_s = (*j)["t"].get<double>();
+    out->accel_g = Vec3(a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
+    out->gyro_dps = Vec3(g[0].get<double>(), g[1].get<double>(), g[2].get<double>());
+    out->temp_c = (*j)["temp"].get<double>();
+  } catch (const nlohmann::json::exception&) {
+    ++skipped_;  // e.g. null for a value that was not finite: not a sample
+    return Next::idle;
+  }
+  if (j->contains("seq")) gaps_.add(j->value("seq", std::uint64_t{0}));
+  return Next::sample;
+}
+
+}  // namespace att::ctl

@@ -1,0 +1,43 @@
+#pragma once
+// The daemon's RAW stream (proto/socket-protocol.md) as chip-frame samples, with seq
+// gap detection, for `attitudectl record` and `calibrate`.
+#include <cstdint>
+#include <string>
+
+#include "attitude/types.hpp"
+#include "calib/calib.hpp"
+#include "client.hpp"
+
+namespace att::ctl {
+
+class RawStream {
+ public:
+  // Connects, asks STATS for the loop rate, starts the stream at rate_hz (0 = every
+  // sample). False with *error.
+  bool start(const std::string& socket, double rate_hz, std::string* error);
+  enum class Next { sample, idle, error };
+  // sample: *out filled; idle: nothing within timeout_ms or a signal; error: *error set
+  // (connection lost, daemon ERROR).
+  Next next(int timeout_ms, ImuSample* out, std::string* error);
+  const calib::SeqGaps& gaps() const { return gaps_; }
+  double rate_hz() const { return rate_hz_; }       // effective stream rate, Hz
+  double loop_rate_hz() const { return loop_rate_hz_; }
+  Client& client() { return client_; }
+  std::size_t skipped() const { return skipped_; }  // RAW lines with non-numeric values
+
+ private:
+  Client client_;
+  calib::SeqGaps gaps_;
+  double rate_hz_ = 0.0, loop_rate_hz_ = 0.0;
+  std::size_t skipped_ = 0;
+};
+
+// SIGINT/SIGTERM set a stop flag (for Ctrl-C: stop and keep what was collected);
+// then starts `raw`. Returns 0, or the exit code after printing the error.
+int start_raw_stream(RawStream* raw, const std::string& socket, double rate_hz);
+bool stop_requested();
+
+// Seconds of CLOCK_MONOTONIC.
+double monotonic_s();
+
+}  // namespace att::ctl
