@@ -1,0 +1,16 @@
+# Temperature calibration: the pure logic (GoogleTest) and attitudectl record /
+# calibrate / fit / --plot from the command line, offline and against the real daemon.
+add_executable(test_calib test_calib.cpp)
+target_link_libraries(test_calib PRIVATE att_calib GTest::gtest_main att_warnings)
+gtest_discover_tests(test_calib DISCOVERY_TIMEOUT 60 PROPERTIES LABELS calib)
+
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+foreach(group Offline Daemon)
+  add_test(NAME calib_cli_${group}
+    COMMAND ${Python3_EXECUTABLE} -m unittest -v test_calib_cli.${group}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(calib_cli_${group} PROPERTIES
+    ENVIRONMENT "ATTITUDED=$<TARGET_FILE:attituded>;ATTITUDECTL=$<TARGET_FILE:attitudectl>;PYTHONDONTWRITEBYTECODE=1"
+    LABELS calib TIMEOUT 300)
+endforeach()
+set_tests_properties(calib_cli_Daemon PROPERTIES LABELS "calib;integration")
