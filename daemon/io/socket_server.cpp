@@ -351,7 +351,11 @@ void SocketServer::handle_command(Client* c, const Command& cmd) {
         rate_hz = cmd.rate_hz.value_or(is_watch ? params_.default_watch_rate_hz : params_.loop_rate_hz);
         rate_hz = std::min(rate_hz, params_.loop_rate_hz);
       }
-      (is_watch ? c->watch : c->raw) = cmd.enable ? make_rate_gate(rate_hz) : rate_gate_off();
+      // At the loop rate every sample goes out, whatever the timestamp jitter (a time
+      // gate at exactly the sample rate would drop early-stamped samples).
+      const bool every_sample = rate_hz >= params_.loop_rate_hz;
+      (is_watch ? c->watch : c->raw) =
+          cmd.enable ? make_rate_gate(every_sample ? 0.0 : rate_hz) : rate_gate_off();
       (is_watch ? c->watch_rate_hz : c->raw_rate_hz) = rate_hz;
       send_line(c, dump_line(ojson{
                        {"class", "WATCH"},

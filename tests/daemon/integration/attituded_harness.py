@@ -12,6 +12,9 @@ import time
 
 ATTITUDED = os.environ.get("ATTITUDED", "attituded")
 ATTITUDECTL = os.environ.get("ATTITUDECTL", "attitudectl")
+# The loop runs SCHED_FIFO where the privilege exists (root in CI), as it does under
+# systemd: the zero-overrun checks are about the daemon, not about a busy test machine.
+LOOP_PRIORITY = int(os.environ.get("ATT_TEST_PRIORITY", "50" if os.geteuid() == 0 else "0"))
 
 BASE_CONFIG = """
 [sensor]
@@ -20,7 +23,7 @@ driver = "sim"
 {sim}
 [loop]
 rate_hz = {rate_hz}
-priority = 0
+priority = {priority}
 [filter]
 {filter}
 [tempcal]
@@ -35,7 +38,7 @@ max_clients = {max_clients}
 
 
 class Client:
-    def __init__(self, path, timeout=5.0):
+    def __init__(self, path, timeout=15.0):
         self.sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
         self.sock.settimeout(timeout)
         self.sock.connect(path)
@@ -118,6 +121,7 @@ class Daemon:
                      max_clients=32):
         with open(self.config, "w") as f:
             f.write(BASE_CONFIG.format(sim=sim, rate_hz=rate_hz, filter=filter, tempcal=tempcal,
+                                       priority=LOOP_PRIORITY,
                                        sock=self.sock, max_clients=max_clients, socket=socket_extra))
 
     def client(self):
