@@ -158,6 +158,33 @@ struct Daemon {
     return {true, {}};
   }
 
+  // Drain timer (see setup()). After the sample of time t the next one is due at about
+  // t + period (the loop runs on a fixed grid and stamps the sample right after the read);
+  // its pipeline step and publish take a few us, so the drain waits kDrainMargin_s more.
+  // Woken early (nothing new yet): retry every kDrainRetry_s until half a period past
+  // due; after that the sensor is failing and the drain falls back to once per period.
+  static constexpr double kDrainMargin_s = 100e-6;
+  static constexpr double kDrainRetry_s = 50e-6;
+  double last_sample_t_s = 0.0;  // t_s of the newest snapshot drained, s (0: none yet)
+
+  void arm_drain(double at_s) {
+    itimerspec its{};
+    const double whole = std::floor(at_s);
+    its.it_value.tv_sec = static_cast<time_t>(whole);
+    its.it_value.tv_nsec = static_cast<long>((at_s - whole) * 1e9);
+    timerfd_settime(timerfd, TFD_TIMER_ABSTIME, &its, nullptr);
+  }
+  void rearm_drain(double now_s) {
+    const double period_s = 1.0 / cfg.loop.rate_hz;
+    const double due_s = last_sample_t_s + period_s;
+    if (last_sample_t_s > 0.0 && now_s < due_s + kDrainMargin_s)
+      arm_drain(due_s + kDrainMargin_s);
+    else if (last_sample_t_s > 0.0 && now_s < due_s + 0.5 * period_s)
+      arm_drain(now_s + kDrainRetry_s);
+    else
+      arm_drain(now_s + period_s);
+  }
+
   bool setup(std::string* error);
   void io_loop();
   void periodic(double now);
@@ -264,13 +291,12 @@ bool Daemon::setup(std::string* error) {
     can->poll(mono_s());
   }
 
-  // The I/O thread wakes every millisecond to drain the hand-off ring: that bounds the
-  // delivery latency without any syscall in the loop.
+  // The I/O thread drains the hand-off ring on a one-shot timer that io_loop() re-arms
+  // just after the loop's next expected sample (phase-locked to the loop, no syscall in
+  // the loop): one wake-up per loop tick, and the sample waits ~kDrainMargin_s, not up to
+  // a free-running timer's period (docs/performance.md, delivery latency).
   timerfd = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
-  itimerspec its{};
-  its.it_interval.tv_nsec = 1'000'000;
-  its.it_value.tv_nsec = 1'000'000;
-  timerfd_settime(timerfd, 0, &its, nullptr);
+  arm_drain(mono_s() + 1.0 / cfg.loop.rate_hz);
 
   epfd = epoll_create1(EPOLL_CLOEXEC);
   auto add = [this](int fd) {
@@ -347,8 +373,10 @@ void Daemon::io_loop() {
     while (handoff->stream.pop(&snap)) {
       if (server) server->on_tick(snap);
       if (can) can->on_tick(snap);
+      last_sample_t_s = snap.t_s;
     }
     const double now = mono_s();
+    rearm_drain(now);
     if (can) can->poll(now);
     periodic(now);
   }
