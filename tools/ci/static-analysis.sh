@@ -14,17 +14,7 @@ build=${1:-build-tidy}
 start=$(date +%s)
 
 bash tools/deps.sh build
-missing=()
-for p in clang-14 clang-tidy-14 clang-tools-14 clang-format-14 cppcheck; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "static-analysis.sh: installing ${missing[*]}" >&2
-  sudo=""; [ "$(id -u)" -eq 0 ] || sudo="sudo"
-  export DEBIAN_FRONTEND=noninteractive
-  $sudo apt-get update -qq
-  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
-fi
+bash tools/ci/ensure-packages.sh clang-14 clang-tidy-14 clang-tools-14 clang-format-14 cppcheck
 
 CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DATT_BUILD_TESTS=OFF -DATT_BUILD_BENCH=OFF >/dev/null
 status=0

@@ -1,0 +1,251 @@
+"""Load and hostile clients on the Unix socket, loopback only, bounded in time.
+
+For ATT_LOAD_SECONDS (default 60 s): 64 clients watch at 200 Hz (decimation 1 on the
+200 Hz loop, so each must see seq advance by exactly 1), 10 more connect and disconnect
+in a tight loop, 1 asks for the raw stream and never reads. A third of the way in,
+four hostile clients send garbage, a line with no end, binary data, and half a JSON
+object before closing. Expectations come from proto/socket-protocol.md: ERROR for bad
+lines (connection kept), ERROR then close for a line over 4096 bytes, silent close for
+half a line at end of stream, and "a slow client never affects the others".
+
+The watchers run in 4 processes (16 sockets each, one selector per process) so that
+the client side keeps up on 2 cores; each process reports its CPU use, and a gap is
+only blamed on the daemon when the daemon itself counted no drop for that client.
+"""
+import json
+import multiprocessing as mp
+import os
+import selectors
+import socket
+import sys
+import time
+import unittest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from robust_common import Client, Daemon  # noqa: E402
+
+DURATION_S = float(os.environ.get("ATT_LOAD_SECONDS", "60"))
+WATCHERS = 64
+WATCHER_PROCS = 4
+CHURNERS = 10
+RATE_HZ = 200
+# Warm-up before the RSS/fd baseline: allocator arenas, backlogs and the stats JSON reach
+# their working size in the first seconds.
+WARMUP_S = min(10.0, DURATION_S / 4)
+RSS_GROWTH_KIB = 1024  # allowed VmRSS growth after warm-up (a leak of 100 B per message
+#                        at 12800 messages/s would add 60 MiB in 50 s)
+
+
+def watcher_proc(path, n, duration_s, out):
+    sel = selectors.DefaultSelector()
+    st = []
+    for i in range(n):
+        s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
+        s.connect(path)
+        s.sendall(b'{"cmd":"watch","rate_hz":%d}\n' % RATE_HZ)
+        s.setblocking(False)
+        sel.register(s, selectors.EVENT_READ, i)
+        st.append({"buf": b"", "last": None, "count": 0, "max_gap": 0, "backwards": 0, "closed": False,
+                   "first_t": None, "last_t": None})
+    cpu0, wall0 = time.process_time(), time.monotonic()
+    end = wall0 + duration_s
+    while time.monotonic() < end:
+        for key, _ in sel.select(0.2):
+            c = st[key.data]
+            try:
+                data = key.fileobj.recv(1 << 20)
+            except BlockingIOError:
+                continue
+            if not data:
+                c["closed"] = True
+                sel.unregister(key.fileobj)
+                continue
+            lines = (c["buf"] + data).split(b"\n")
+            c["buf"] = lines.pop()
+            for line in lines:
+                m = json.loads(line)
+                if m["class"] != "ATTITUDE":
+                    continue
+                seq = m["seq"]
+                if c["last"] is not None:
+                    if seq <= c["last"]:
+                        c["backwards"] += 1
+                    c["max_gap"] = max(c["max_gap"], seq - c["last"])
+                else:
+                    c["first_t"] = m["t"]
+                c["last"] = seq
+                c["last_t"] = m["t"]
+                c["count"] += 1
+    cpu = time.process_time() - cpu0
+    wall = time.monotonic() - wall0
+    for key in list(sel.get_map().values()):
+        key.fileobj.close()
+    out.put({"clients": [{k: v for k, v in c.items() if k != "buf"} for c in st], "cpu_fraction": cpu / wall})
+
+
+def churner_proc(path, duration_s, out):
+    """CHURNERS connections in turn, each: connect, read VERSION, close; as fast as it goes.
+    Blocking connect: a full listen backlog makes the client wait, as a C client would
+    (a socket with a timeout would fail with EAGAIN instead)."""
+    cycles = 0
+    errors = {}
+    end = time.monotonic() + duration_s
+    while time.monotonic() < end:
+        for _ in range(CHURNERS):
+            s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+            try:
+                s.connect(path)
+                s.settimeout(5.0)
+                buf = b""
+                while b"\n" not in buf:
+                    chunk = s.recv(4096)
+                    if not chunk:
+                        raise EOFError("closed before VERSION")
+                    buf += chunk
+                if json.loads(buf.split(b"\n")[0])["class"] != "VERSION":
+                    raise ValueError(buf[:80])
+                cycles += 1
+            except (OSError, EOFError, ValueError) as e:
+                errors[repr(e)] = errors.get(repr(e), 0) + 1
+            finally:
+                s.close()
+    out.put({"cycles": cycles, "errors": errors})
+
+
+def hostile_clients(d):
+    """The four hostile clients; returns what each got, checked by the test."""
+    got = {}
+    # Garbage: ERROR, and the connection stays usable.
+    c = d.client()
+    c.send(b"this is not json at all\n")
+    got["garbage"] = c.next_of("ERROR")
+    got["garbage_then_get"] = c.request({"cmd": "get"}, "ATTITUDE")
+    c.close()
+    # Binary data on one line: ERROR, connection kept.
+    c = d.client()
+    c.send(bytes(range(256)).replace(b"\n", b"") + b"\n")
+    got["binary"] = c.next_of("ERROR")
+    got["binary_then_get"] = c.request({"cmd": "get"}, "ATTITUDE")
+    c.close()
+    # A line with no end: after 4096 bytes without '\n', ERROR then close.
+    c = d.client()
+    c.send(b'{"cmd":"get","pad":"' + b"x" * 8000)
+    got["no_end"] = c.next()
+    got["no_end_closed"] = c.closed(timeout=3.0)
+    c.close()
+    # Half a JSON object, then close: no answer (the daemon discards it).
+    c = d.client()
+    c.send(b'{"cmd": "wat')
+    c.sock.shutdown(socket.SHUT_WR)
+    got["half_closed"] = c.closed(timeout=3.0)
+    got["half_extra"] = c.buf
+    c.close()
+    return got
+
+
+@unittest.skipUnless(os.environ.get("ATTITUDED"), "set ATTITUDED to the binary (CTest does)")
+class SocketLoad(unittest.TestCase):
+    def test_load_and_hostile_clients(self):
+        # As root (CI) the loop runs SCHED_FIFO, as in production (the harness's choice).
+        d = Daemon(max_clients=128)
+        try:
+            self.run_load(d)
+        except BaseException:
+            sys.stderr.write("\n--- attituded log ---\n" + d.log_text())
+            raise
+        finally:
+            rc = d.stop()
+        self.assertEqual(rc, 0, "attituded did not exit cleanly")
+
+    def run_load(self, d):
+        time.sleep(0.5)
+        idle_fds = d.fd_count()
+        s0 = d.stats()
+        stalled = d.client()
+        stalled.send({"cmd": "raw", "rate_hz": RATE_HZ})  # and never read again
+
+        ctx = mp.get_context("fork")
+        q = ctx.Queue()
+        per = WATCHERS // WATCHER_PROCS
+        procs = [ctx.Process(target=watcher_proc, args=(d.sock, per, DURATION_S, q)) for _ in range(WATCHER_PROCS)]
+        procs.append(ctx.Process(target=churner_proc, args=(d.sock, DURATION_S, q)))
+        t_start = time.monotonic()
+        for p in procs:
+            p.start()
+
+        samples = []  # (t since start, rss KiB, fds)
+        hostile = None
+        while time.monotonic() - t_start < DURATION_S:
+            t = time.monotonic() - t_start
+            samples.append((t, d.rss_kib(), d.fd_count()))
+            if hostile is None and t > DURATION_S / 3:
+                hostile = hostile_clients(d)
+            time.sleep(0.5)
+        results = [q.get(timeout=DURATION_S + 30) for _ in procs]
+        for p in procs:
+            p.join(10)
+        s1 = d.stats()
+        stalled.close()
+
+        # Loop: no overrun at 200 Hz through the load, and it kept its rate.
+        self.assertEqual(s1["loop"]["overruns"] - s0["loop"]["overruns"], 0, "loop overruns under load")
+        self.assertEqual(s1["loop"]["rate_hz"], RATE_HZ)
+
+        # Watchers: seq strictly increasing, +1 per message at 200 Hz of a 200 Hz loop.
+        watch = [c for r in results if "clients" in r for c in r["clients"]]
+        cpu = [r["cpu_fraction"] for r in results if "clients" in r]
+        self.assertEqual(len(watch), WATCHERS)
+        for i, c in enumerate(watch):
+            self.assertFalse(c["closed"], "watcher %d was closed by the daemon" % i)
+            self.assertEqual(c["backwards"], 0, "watcher %d: seq went backwards" % i)
+            self.assertLessEqual(c["max_gap"], 1, "watcher %d: seq gap %d (client CPU use %s)" % (i, c["max_gap"], cpu))
+            # Every sample of the window: count == span of seq (+1), and >= 90 % of the nominal rate.
+            self.assertGreater(c["count"], 0.9 * RATE_HZ * (DURATION_S - 2.0), "watcher %d got %d" % (i, c["count"]))
+        churn = [r for r in results if "cycles" in r][0]
+        self.assertEqual(churn["errors"], {}, "connect/disconnect loop saw errors")
+        self.assertGreater(churn["cycles"], 10 * DURATION_S, "the churners hardly ran")
+
+        # The stalled client lost messages (counted); no watcher did.
+        self.assertGreater(s1["socket"]["dropped_messages"], 0)
+        per_client = s1["socket"]["per_client"]
+        self.assertEqual(per_client[0]["raw_hz"], RATE_HZ)  # the stalled one, first connected
+        self.assertGreater(per_client[0]["dropped"], 0)
+
+        # Hostile clients got their ERROR or their close.
+        self.assertEqual(hostile["garbage"]["class"], "ERROR")
+        self.assertEqual(hostile["garbage_then_get"]["class"], "ATTITUDE")
+        self.assertEqual(hostile["binary"]["class"], "ERROR")
+        self.assertEqual(hostile["binary_then_get"]["class"], "ATTITUDE")
+        self.assertEqual(hostile["no_end"]["class"], "ERROR")
+        self.assertIn("4096", hostile["no_end"]["message"])
+        self.assertTrue(hostile["no_end_closed"])
+        self.assertTrue(hostile["half_closed"])
+        self.assertEqual(hostile["half_extra"], b"")
+        self.assertGreaterEqual(s1["socket"]["overlong_lines"] - s0["socket"]["overlong_lines"], 1)
+
+        # RSS and fds flat after warm-up. fds: the 10 churners and 4 hostile clients come
+        # and go on top of the 65 steady connections.
+        warm = [s for s in samples if s[0] >= WARMUP_S]
+        self.assertGreater(len(warm), 4)
+        rss_base = warm[0][1]
+        rss_max = max(s[1] for s in warm)
+        fd_steady = idle_fds + WATCHERS + 1
+        fd_max = max(s[2] for s in warm)
+        fd_min = min(s[2] for s in warm)
+        sys.stderr.write("\nload %.0f s: VmRSS %d -> max %d KiB after warm-up, fds %d..%d (idle %d), "
+                         "churn cycles %d, watcher CPU %s, per watcher min %d msgs\n"
+                         % (DURATION_S, rss_base, rss_max, fd_min, fd_max, idle_fds, churn["cycles"],
+                            ["%.2f" % x for x in cpu], min(c["count"] for c in watch)))
+        self.assertLessEqual(rss_max - rss_base, RSS_GROWTH_KIB, "VmRSS grew under load: %s" % warm)
+        self.assertGreaterEqual(fd_min, fd_steady)
+        self.assertLessEqual(fd_max, fd_steady + CHURNERS + 4 + 1)  # + the stats client
+        # Everyone gone: back to the idle fd count.
+        end = time.monotonic() + 5
+        while d.fd_count() != idle_fds and time.monotonic() < end:
+            time.sleep(0.05)
+        self.assertEqual(d.fd_count(), idle_fds, "fds leaked after the clients left")
+
+
+if __name__ == "__main__":
+    unittest.main()
