@@ -155,7 +155,9 @@ void CanSender::on_tick(const AttitudeSnapshot& snap) {
   for (int i = 0; i < kCanMessageCount; ++i) {
     if (!rate_gate_pass(&gates_[i], snap.seq, snap.t_s, snap.dt_s)) continue;
     const auto msg = static_cast<CanMessage>(i);
-    send(encode_message(msg, snap, counters_rolling_[i], params_.base_id));
+    // The DBC's Counter is "+1 per frame sent": a frame dropped while the link is down
+    // or the queue is full does not advance it, so a receiver sees no false gap.
+    if (!send(encode_message(msg, snap, counters_rolling_[i], params_.base_id))) continue;
     counters_rolling_[i] = static_cast<std::uint8_t>((counters_rolling_[i] + 1u) & kCanCounterMask);
   }
 }
