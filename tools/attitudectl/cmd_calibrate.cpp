@@ -90,7 +90,7 @@ int run_calibrate(const ClientOptions& c, const CalibrateOptions& o) {
 
   const bool tty = isatty(STDERR_FILENO) == 1;
   const double t0 = monotonic_s();
-  double last_print = -1e9;
+  double last_print = -1e9, last_check = -1e9;
   const char* why = "interrupted";
   ImuSample s;
   while (!stop_requested()) {
@@ -105,11 +105,14 @@ int run_calibrate(const ClientOptions& c, const CalibrateOptions& o) {
       return kExitNoDaemon;
     }
     if (r == RawStream::Next::sample) cal.add(s);
-    if (elapsed - last_print >= (tty ? 0.25 : 5.0)) {
-      last_print = elapsed;
+    if (elapsed - last_check >= 0.25) {
+      last_check = elapsed;
       const auto pr = cal.progress();
-      std::cerr << (tty ? "\r" : "") << progress_text(pr, o.fit.min_span_c, elapsed) << (tty ? "\033[K" : "\n")
-                << std::flush;
+      if (elapsed - last_print >= (tty ? 0.25 : 5.0)) {  // a line every 5 s in a log
+        last_print = elapsed;
+        std::cerr << (tty ? "\r" : "") << progress_text(pr, o.fit.min_span_c, elapsed) << (tty ? "\033[K" : "\n")
+                  << std::flush;
+      }
       if (pr.span_c >= o.fit.min_span_c && o.fit.min_span_c > 0) {
         why = "temperature span reached";
         break;
