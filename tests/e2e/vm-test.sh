@@ -8,7 +8,7 @@
 # The stub does not emulate a chip: registers keep what is written. Two things a real
 # chip does are done here instead, by writing registers with i2cset:
 #   - live data: a real chip's LSBs never hold still; a background loop rewrites the
-#     14-byte burst every 50 ms with the accel X LSB toggled (1 count = 0.24 mg), so the
+#     14-byte burst every 200 ms with the accel X LSB toggled (1 count = 0.24 mg), so the
 #     driver's stuck_data check (sensor.stuck_after identical bursts) sees live data; pausing it is the
 #     "stuck data" fault.
 #   - DEVICE_RESET self-clears on a chip; on the stub the 0x80 stays until the driver's
@@ -49,6 +49,12 @@ flush() {
 }
 same() { if [ "$2" = "$3" ]; then ok "$1: $2"; else bad "$1: '$2' (expected '$3')"; fi; }
 uptime_s() { read -r u _ < /proc/uptime; echo "$u"; }
+# tstats FILE: stats, and in T_MID the uptime halfway through the request (the daemon
+# answers somewhere inside it; a loaded TCG guest makes the request itself slow)
+tstats() {
+  ta=$(uptime_s); stats "$1"; tb=$(uptime_s)
+  T_MID=$($AWK -v a=$ta -v b=$tb 'BEGIN { printf "%.3f", (a + b) / 2 }')
+}
 # value of KEY in a key=value file (shell builtins only)
 get() {
   while IFS= read -r kv; do
@@ -122,7 +128,7 @@ jitter_loop() {
       i2cset -y $BUS $ADDR 0x3B $(cat /tmp/burst.$((n % 2))) i 2>/dev/null
       n=$((n + 1))
     fi
-    usleep 50000
+    usleep 200000
   done
 }
 
@@ -188,13 +194,14 @@ sleep 2   # filter settling: 8 tau_s
 capture() {
   candump -L any > /tmp/$1.log 2>/tmp/$1.err &
   cpid=$!
-  t0=$(uptime_s); stats /tmp/$1.st0; k0=$(get /tmp/$1.st0 loop.ticks)
+  tstats /tmp/$1.st0; t0=$T_MID; k0=$(get /tmp/$1.st0 loop.ticks)
   sleep $2
-  t1=$(uptime_s); stats /tmp/$1.st1; k1=$(get /tmp/$1.st1 loop.ticks)
+  tstats /tmp/$1.st1; t1=$T_MID; k1=$(get /tmp/$1.st1 loop.ticks)
   kill $cpid; wait $cpid 2>/dev/null
   $AWK -f $E2E/can-decode.awk $DBC /tmp/$1.log > /tmp/$1.dec
   $AWK -f $E2E/can-summary.awk /tmp/$1.dec > /tmp/$1.sum
   LOOP_RATE=$($AWK -v a=$k0 -v b=$k1 -v t0=$t0 -v t1=$t1 'BEGIN { printf "%.1f", (b - a) / (t1 - t0) }')
+  echo "# $1: ${2} s, loop overruns +$(delta loop.overruns /tmp/$1.st0 /tmp/$1.st1), late wakeups +$(delta loop.late_wakeups /tmp/$1.st0 /tmp/$1.st1), latency p99 $(get /tmp/$1.st1 loop.latency_us.p99) us"
 }
 
 # DBC facts, as shell variables: DBC_ID_<msg> (decimal) and DBC_RATE_<msg> (Hz, from
@@ -325,9 +332,9 @@ candump -L any > /tmp/updown.log 2>/tmp/updown.err &
 cpid=$!
 sleep 1
 ip link set vcan0 down || bad "ip link set vcan0 down"
-t0=$(uptime_s); stats /tmp/stdown
+tstats /tmp/stdown; t0=$T_MID
 sleep 2
-t1=$(uptime_s); stats /tmp/st1
+tstats /tmp/st1; t1=$T_MID
 ip link set vcan0 up || bad "ip link set vcan0 up"
 sleep 2.5                   # reopen attempts every 1 s
 stats /tmp/st2
@@ -336,7 +343,7 @@ $AWK -f $E2E/can-decode.awk $DBC /tmp/updown.log > /tmp/updown.dec
 $AWK -f $E2E/can-summary.awk /tmp/updown.dec > /tmp/updown.sum
 same "can down: stats can.state" "$(get /tmp/st1 can.state)" down
 same "can down: can.went_down" "$(delta can.went_down /tmp/st0 /tmp/st1)" 1
-atleast "can down: can.dropped_down over 2 s (3 x 100 Hz)" "$(delta can.dropped_down /tmp/stdown /tmp/st1)" 500
+atleast "can down: can.dropped_down while down (3 x 100 Hz for >= 2 s)" "$(delta can.dropped_down /tmp/stdown /tmp/st1)" 500
 atleast "can down: can.open_failures (retries while down)" "$(delta can.open_failures /tmp/stdown /tmp/st1)" 1
 near "can down: loop ticks/s" "$($AWK -v a=$(get /tmp/stdown loop.ticks) -v b=$(get /tmp/st1 loop.ticks) -v t0=$t0 -v t1=$t1 'BEGIN { printf "%.1f", (b - a) / (t1 - t0) }')" $LOOP_HZ $((LOOP_HZ / 10))
 same "can up: stats can.state" "$(get /tmp/st2 can.state)" up

@@ -1,0 +1,8 @@
+# End-to-end: attituded on a real Linux kernel in a QEMU VM (TCG), /dev/i2c-0 from
+# i2c-stub and SocketCAN on vcan0 (tests/e2e/run-vm.sh). Needs the daemon and
+# attitudectl built; installs qemu and the tools through apt when missing; exit 77
+# (qemu not installable) shows as skipped, never as passed. About 1-2 min.
+add_test(NAME e2e_vm
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run-vm.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(e2e_vm PROPERTIES
+  LABELS e2e TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
