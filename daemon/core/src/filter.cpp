@@ -28,6 +28,11 @@ double wrap_pi(double a) {
   return a <= -kPi ? a + 2.0 * kPi : a;
 }
 
+// atan2's [-pi, pi] to (-pi, pi]: the same as wrap_pi for such an angle (remainder
+// returns it unchanged), without the remainder call (7 % of a complementary update,
+// docs/performance.md).
+double half_open_pi(double a) { return a <= -kPi ? a + 2.0 * kPi : a; }
+
 // R_nb = Rz(yaw) * Ry(pitch) * Rx(roll) as a quaternion (ZYX, body -> NED).
 Eigen::Quaterniond quat_from_euler(double roll, double pitch, double yaw) {
   return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Vec3::UnitZ()) *
@@ -107,9 +112,9 @@ void accel_tilt_rad(const Vec3& accel_g, double* roll, double* pitch) {
 
 void euler_zyx_rad(const Eigen::Quaterniond& q_nb, double* roll, double* pitch, double* yaw) {
   const Eigen::Matrix3d r = q_nb.normalized().toRotationMatrix();
-  *roll = wrap_pi(std::atan2(r(2, 1), r(2, 2)));
+  *roll = half_open_pi(std::atan2(r(2, 1), r(2, 2)));
   *pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
-  *yaw = wrap_pi(std::atan2(r(1, 0), r(0, 0)));
+  *yaw = half_open_pi(std::atan2(r(1, 0), r(0, 0)));
 }
 
 Filter::Filter(const FilterParams& params) : params_(params) { reset(); }
