@@ -85,7 +85,7 @@ path = "{sock}"
 class Daemon:
     """attituded on its simulator, own config and socket in a temp dir."""
 
-    def __init__(self, binary, rate_hz=200, priority=50):
+    def __init__(self, binary, rate_hz=200, priority=50, process_priority=0):
         self.dir = tempfile.mkdtemp(prefix="attituded-bench-")
         self.sock = os.path.join(self.dir, "attituded.sock")
         self.config = os.path.join(self.dir, "attituded.toml")
@@ -93,7 +93,10 @@ class Daemon:
             f.write(DAEMON_CONFIG.format(rate_hz=rate_hz, priority=priority, sock=self.sock))
         self.log_path = os.path.join(self.dir, "attituded.log")
         self.log = open(self.log_path, "w")
-        self.proc = subprocess.Popen([binary, "--config", self.config], stdout=self.log,
+        # process_priority > 0: the whole process (so the I/O thread) starts SCHED_FIFO at
+        # that priority, under the loop's own `priority` (chrt execs: same PID).
+        prefix = ["chrt", "-f", str(process_priority)] if process_priority > 0 else []
+        self.proc = subprocess.Popen(prefix + [binary, "--config", self.config], stdout=self.log,
                                      stderr=subprocess.STDOUT)
         end = time.monotonic() + 10
         while not os.path.exists(self.sock):

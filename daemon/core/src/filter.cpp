@@ -29,8 +29,8 @@ double wrap_pi(double a) {
 }
 
 // atan2's [-pi, pi] to (-pi, pi]: the same as wrap_pi for such an angle (remainder
-// returns it unchanged), without the remainder call (7 % of a complementary update,
-// docs/performance.md).
+// returns it unchanged), without the remainder call (144 of the 1675 instructions of a
+// complementary update, docs/performance.md).
 double half_open_pi(double a) { return a <= -kPi ? a + 2.0 * kPi : a; }
 
 // R_nb = Rz(yaw) * Ry(pitch) * Rx(roll) as a quaternion (ZYX, body -> NED).
