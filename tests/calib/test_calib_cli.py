@@ -142,15 +142,13 @@ class Offline(unittest.TestCase):
         # (~200 samples each on the 0.5 degC/s ramp: sigma_b = 5 mdeg/s).
         self.assertAlmostEqual(x[1] * 1e3, -162 / 55, delta=0.3)
         self.assertAlmostEqual(y[1] * 1e3, 1904 / 60, delta=0.3)
-        if HAVE_GNUPLOT:
-            self.assertTrue(png_ok(png), "not a PNG: " + png)
-            self.assertGreater(os.path.getsize(png), 1000)
-        else:
-            self.skipTest("gnuplot not installed (tools/deps.sh plot)")
+        # gnuplot-nox is a test dependency (tools/deps.sh test): its absence is a failure.
+        self.assertTrue(HAVE_GNUPLOT, "gnuplot not installed: run tools/deps.sh test")
+        self.assertTrue(png_ok(png), "not a PNG: " + png)
+        self.assertGreater(os.path.getsize(png), 1000)
 
     def test_replay_plot(self):
-        if not HAVE_GNUPLOT:
-            self.skipTest("gnuplot not installed (tools/deps.sh plot)")
+        self.assertTrue(HAVE_GNUPLOT, "gnuplot not installed: run tools/deps.sh test")
         data = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "mpu6050-roll-and-tilt.csv")
         png = self.path("replay.png")
         r = ctl("replay", "--input", data, "--output", self.path("att.csv"), "--plot", png)
