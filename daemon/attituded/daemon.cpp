@@ -150,6 +150,12 @@ struct Daemon {
     }
     if (!loop->post_params(params.get())) return {false, "a reload is already in progress"};
     params.release();  // now owned by the loop until it comes back through take_retired()
+    // Answer once the loop runs with the new settings (next tick), so that a client's
+    // next "get" already shows them. Bounded: a stalled loop does not stall the I/O side.
+    for (int i = 0; i < 200 && !loop->params_taken(); ++i) {
+      timespec ts{0, 1'000'000};
+      nanosleep(&ts, nullptr);
+    }
     cfg.filter = fresh->filter;
     cfg.tempcal = fresh->tempcal;
     tempcal = st;

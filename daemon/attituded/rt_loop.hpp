@@ -50,6 +50,8 @@ class RtLoop {
   // object (now holding the old parameters) back through retired(). False when a
   // previous post is still pending (try again later).
   bool post_params(PipelineParams* params);
+  // True once the loop has taken the last posted parameters.
+  bool params_taken() const { return pending_.load(std::memory_order_acquire) == nullptr; }
   PipelineParams* take_retired() { return retired_.exchange(nullptr, std::memory_order_acq_rel); }
 
  private:
