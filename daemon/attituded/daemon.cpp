@@ -229,7 +229,11 @@ bool Daemon::setup(std::string* error) {
   log::write(log::info, "%s: MPU-6050 ready, %g Hz output data rate, loop at %g Hz",
              sensor->bus->describe(), sensor->driver->sample_rate_hz(), cfg.loop.rate_hz);
 
-  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+  // MCL_ONFAULT: lock each page once it is touched rather than all of every mapped
+  // library up front (that locked ~9 MiB of text the daemon never runs). The loop's
+  // stack is pre-faulted and its data is touched before the first tick, so the pages
+  // it uses are locked after warm-up.
+  if (mlockall(MCL_CURRENT | MCL_FUTURE | MCL_ONFAULT) != 0)
     log::write(log::warning, "mlockall: %s; page faults may delay the loop (raise LimitMEMLOCK)",
                std::strerror(errno));
 
