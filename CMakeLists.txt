@@ -44,6 +44,7 @@ add_subdirectory(daemon)
 add_subdirectory(drivers)
 add_subdirectory(tools)
 add_subdirectory(systemd)
+add_subdirectory(docs/man)
 
 if(ATT_BUILD_TESTS)
   enable_testing()
@@ -59,6 +60,10 @@ if(ATT_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-install(FILES etc/attituded.toml DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/attituded)
+# FULL: /etc for the /usr prefix (GNUInstallDirs), not usr/etc.
+install(FILES etc/attituded.toml DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/attituded)
 install(FILES proto/attituded.dbc proto/socket-protocol.md README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(FILES proto/attituded.dbc DESTINATION ${CMAKE_INSTALL_DATADIR}/attituded)
+
+# Debian package (cpack -G DEB; tools/ci/package.sh, tools/ci/cross.sh).
+include(cmake/packaging.cmake)

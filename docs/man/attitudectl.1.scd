@@ -1,0 +1,233 @@
+attitudectl(1)
+
+# NAME
+
+attitudectl - control attituded, and run its pipeline offline
+
+# SYNOPSIS
+
+*attitudectl* [*--socket* _PATH_] [*--json*] *get*|*stats*|*reload*
+
+*attitudectl* [*--socket* _PATH_] [*--json*] *watch*|*raw* [*--rate* _HZ_] [*--count* _N_] [*--duration* _S_]
+
+*attitudectl* [*--socket* _PATH_] *record* *--output* _CSV_ [*--duration* _S_] [*--rate* _HZ_]
+
+*attitudectl* [*--socket* _PATH_] *calibrate* *--output* _TOML_ [*--order* _N_] [*--bin* _C_] [*--min-span* _C_] [*--max-duration* _S_] [*--rate* _HZ_] [*--reload*] [*--force*]
+
+*attitudectl* *fit* *--input* _CSV_ *--output* _TOML_ [*--order* _N_] [*--bin* _C_] [*--min-span* _C_] [*--two-point* _T1_ _T2_] [*--plot* _PNG_] [*--force*]
+
+*attitudectl* *replay* *--input* _CSV_ *--output* _CSV_ [*--config* _FILE_] [*--plot* _PNG_]
+
+# DESCRIPTION
+
+*attitudectl* talks to *attituded*(8) over its Unix socket, one subcommand per task.
+*replay* needs no daemon: it runs exactly the daemon's pipeline (mounting, temperature
+compensation, filter) on a recording.
+
+# OPTIONS
+
+These come before the subcommand.
+
+*-s*, *--socket* _PATH_
+	The daemon's Unix socket. Default: _/run/attituded/attituded.sock_.
+
+*--json*
+	Print the protocol's JSON lines as received instead of a table.
+
+*--version*
+	Print the version and exit.
+
+*-h*, *--help*
+	Print a short help and exit; after a subcommand, the subcommand's help.
+
+# COMMANDS
+
+## get
+
+Print the current attitude once: roll, pitch and yaw in degrees, and the status flags.
+
+*-h*, *--help*
+	The subcommand's help.
+
+## stats
+
+Print the loop timing (rate, dt, overruns), sensor health (read errors, faults,
+re-initialisations), CAN and client counters.
+
+*-h*, *--help*
+	The subcommand's help.
+
+## reload
+
+Ask the daemon to reload the tempcal file and the *[filter]* settings (like *SIGHUP*).
+A bad file is refused with an error and the daemon keeps its old settings.
+
+*-h*, *--help*
+	The subcommand's help.
+
+## watch
+
+Stream the attitude; on a terminal, one updating line.
+
+*-r*, *--rate* _HZ_
+	Messages per second, 0.1 to 1000 (at most the loop rate). Default: 10.
+
+*-n*, *--count* _N_
+	Stop after _N_ messages (default: never).
+
+*-d*, *--duration* _S_
+	Stop after _S_ seconds (default: never).
+
+*-h*, *--help*
+	The subcommand's help.
+
+## raw
+
+Stream the raw chip-frame samples (accel in g, gyro in °/s, temperature in °C, before
+mounting and compensation), for calibration. Same options as *watch*:
+
+*-r*, *--rate* _HZ_
+	Messages per second, 0.1 to 1000. Default: 10.
+
+*-n*, *--count* _N_
+	Stop after _N_ messages.
+
+*-d*, *--duration* _S_
+	Stop after _S_ seconds.
+
+*-h*, *--help*
+	The subcommand's help.
+
+## record
+
+Record the daemon's RAW stream into a raw CSV in the *replay* format (for *fit* and
+*replay*).
+
+*-o*, *--output* _CSV_
+	The raw CSV, written atomically at the end. Required.
+
+*-d*, *--duration* _S_
+	Stop after _S_ seconds (default: at Ctrl-C).
+
+*-r*, *--rate* _HZ_
+	Samples per second, 0.1 to 1000 (default: every sample).
+
+*-h*, *--help*
+	The subcommand's help.
+
+## calibrate
+
+The guided temperature calibration: keep the sensor still while its temperature
+changes. Reads the RAW stream, shows one updating line (temperature, span covered,
+bins, rate of change, still or MOTION), rejects motion windows, and stops at
+*--min-span*, at *--max-duration* or on Ctrl-C. It then fits per chip axis a polynomial
+b(T) to the bias in each temperature bin, prints the coefficients, the residual RMS and
+the range, and writes the tempcal file atomically (point *[tempcal] file* at it, see
+*attituded.toml*(5)).
+
+*-o*, *--output* _TOML_
+	The tempcal file, written atomically. Required.
+
+*--order* _N_
+	Polynomial order per axis, 1 to 3. Default: 1.
+
+*--bin* _C_
+	Temperature bin width, °C. Default: 0.5.
+
+*--min-span* _C_
+	Refuse a fit over a narrower temperature range, °C. Default: 10.
+
+*--force*
+	Write the fit even when the span is narrower than *--min-span*.
+
+*--max-duration* _S_
+	Stop after _S_ seconds even below the span. Default: 3600.
+
+*-r*, *--rate* _HZ_
+	Samples per second, 0.1 to 1000 (default: every sample).
+
+*--reload*
+	Then ask the daemon to load the new file.
+
+*-h*, *--help*
+	The subcommand's help.
+
+## fit
+
+The same fit offline, from a raw CSV recording (from *record*).
+
+*-i*, *--input* _CSV_
+	The raw CSV, *-* for standard input. Required.
+
+*-o*, *--output* _TOML_
+	The tempcal file, written atomically. Required.
+
+*--order* _N_
+	Polynomial order per axis, 1 to 3. Default: 1.
+
+*--bin* _C_
+	Temperature bin width, °C. Default: 0.5.
+
+*--min-span* _C_
+	Refuse a fit over a narrower temperature range, °C. Default: 10.
+
+*--force*
+	Write the fit even when the span is narrower than *--min-span*.
+
+*--two-point* _T1_ _T2_
+	The seed paper's method: per axis the line through the bias averaged at _T1_ and
+	_T2_ °C.
+
+*--plot* _PNG_
+	Also write a PNG: bias against temperature with the fit.
+
+*-h*, *--help*
+	The subcommand's help.
+
+## replay
+
+Run a raw CSV recording through the daemon's pipeline. Input columns
+*t_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps,temp_c* (chip frame, monotonic seconds, g,
+°/s, °C); output *t_s,roll_deg,pitch_deg,yaw_deg,flags,...*, one row per accepted
+sample. A malformed row is an error naming the file and line, and no output file is
+written.
+
+*-i*, *--input* _CSV_
+	The raw recording, *-* for standard input. Required.
+
+*-o*, *--output* _CSV_
+	The attitude output, *-* for standard output. Required.
+
+*-c*, *--config* _FILE_
+	An *attituded.toml*(5); only *[sensor]*, *[filter]* and *[tempcal]* are used.
+
+*--plot* _PNG_
+	Also write a PNG (with *gnuplot*(1)): accel-only angles against the filter output.
+
+*-h*, *--help*
+	The subcommand's help.
+
+# EXIT STATUS
+
+*0*
+	Success.
+
+*1*
+	The daemon answered ERROR, or *replay* failed (bad input or config).
+
+*2*
+	Bad usage.
+
+*3*
+	The daemon cannot be reached, or the connection broke.
+
+# EXAMPLES
+
+	attitudectl watch --rate 5
+	attitudectl --json stats
+	attitudectl calibrate --output /var/lib/attituded/tempcal.toml --reload
+	attitudectl replay --input raw.csv --output att.csv --config /etc/attituded/attituded.toml
+
+# SEE ALSO
+
+*attituded*(8), *attituded.toml*(5)

@@ -1,0 +1,101 @@
+attituded(8)
+
+# NAME
+
+attituded - real-time attitude daemon for the InvenSense MPU-6050
+
+# SYNOPSIS
+
+*attituded* [*--config* _FILE_]
+
+*attituded* *--check-config* [*--config* _FILE_]
+
+# DESCRIPTION
+
+*attituded* reads an MPU-6050 through the kernel's i2c-dev interface (_/dev/i2c-N_),
+removes the gyro's zero drift as a function of the chip temperature, runs a
+complementary filter at a fixed rate with the measured time step, and broadcasts roll,
+pitch and (unreferenced) yaw on SocketCAN and on a Unix socket.
+
+The real-time loop runs with *SCHED_FIFO* at *loop.priority* when the process may
+(under the shipped systemd unit it may), with *mlockall*(2) and a pre-faulted stack.
+Without the privilege it logs a warning and runs anyway.
+
+Body frame FRD: x forward, y right, z down. Positive roll is right side down, positive
+pitch is nose up, yaw is positive clockwise seen from above, in (-180°, 180°].
+
+# OPTIONS
+
+*-c*, *--config* _FILE_
+	The configuration file, see *attituded.toml*(5). Default:
+	_/etc/attituded/attituded.toml_.
+
+*--check-config*
+	Read and validate the configuration and the tempcal file it names, print
+	"_FILE_: OK" and exit 0, or print each error as _file_:_line_: _key_: _reason_ and
+	exit 1. Does not open the sensor or any socket.
+
+*--version*
+	Print the version and exit.
+
+*-h*, *--help*
+	Print a short help and exit.
+
+# SIGNALS
+
+*SIGTERM*, *SIGINT*
+	Stop cleanly: notify *STOPPING=1*, remove the socket, exit 0.
+
+*SIGHUP*
+	Reload the tempcal file and the *[filter]* settings without a restart (same as
+	*attitudectl reload*). A bad file is reported and the old settings are kept.
+
+# SYSTEMD
+
+The daemon is *Type=notify*: it sends *READY=1* when the sensor and the loop run, and
+*WATCHDOG=1* only while the real-time loop's heartbeat advances, so a stalled loop is
+restarted by systemd. With socket activation (*attituded.socket*) it takes the listening
+socket from systemd (*LISTEN_FDS*) and ignores *socket.path*.
+
+Enable it with:
+
+	systemctl enable --now attituded.socket attituded.service
+
+The service runs as the system user *attituded* (created by *systemd-sysusers*(8) from
+_/usr/lib/sysusers.d/attituded.conf_), with supplementary group *i2c*. Clients join group
+*attituded* to use the socket.
+
+# LOGGING
+
+Messages go to standard error with *sd-daemon*(3) priority prefixes (*<3>* error,
+*<4>* warning, *<5>* notice, *<6>* info), which the journal turns into priorities:
+read them with *journalctl -u attituded*. The real-time loop itself never logs; its
+counters are in *attitudectl stats*.
+
+# EXIT STATUS
+
+*0*
+	Stopped by a signal, or *--check-config* found the configuration valid.
+
+*1*
+	The configuration is invalid, or start-up failed (the reason is logged).
+
+# FILES
+
+_/etc/attituded/attituded.toml_
+	The configuration, see *attituded.toml*(5).
+
+_/run/attituded/attituded.sock_
+	The Unix socket (default *socket.path*). One JSON object per line; the protocol is
+	in _/usr/share/doc/attituded/socket-protocol.md_.
+
+_/usr/share/attituded/attituded.dbc_
+	The CAN frames (ATTITUDE, RATES, ACCEL_TEMP at *can.base_id* + 0, 1, 2).
+
+_/var/lib/attituded/_
+	State directory (tempcal files written by calibration can live here).
+
+# SEE ALSO
+
+*attitudectl*(1), *attituded.toml*(5), *systemd.service*(5), *journalctl*(1),
+*i2cdetect*(8)

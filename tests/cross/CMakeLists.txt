@@ -1,0 +1,27 @@
+# Cross builds: the estimator under qemu-user against the build machine's. print_attitude
+# prints every step at full precision (or runs N steps, for instruction counts); tools/ci/cross.sh builds it natively first and
+# passes it in as ATT_NATIVE_PRINT_ATTITUDE, and this test compares the two.
+add_executable(print_attitude print_attitude.cpp)
+target_link_libraries(print_attitude PRIVATE att_config att_warnings)
+
+# Tolerance, degrees: double-precision rounding differences (libm's last bit, fused
+# multiply-adds on aarch64) stay below 1e-9 deg over the recording because the filter
+# is contractive; a single-precision path anywhere would show ~1e-5 deg (float's 6e-8
+# relative step times tens of degrees). 1e-8 deg separates the two.
+set(ATT_CROSS_TOL_DEG 1e-8 CACHE STRING "armhf/arm64 against x86-64, degrees")
+set(ATT_NATIVE_PRINT_ATTITUDE "" CACHE FILEPATH "print_attitude built for the build machine")
+if(CMAKE_CROSSCOMPILING AND ATT_NATIVE_PRINT_ATTITUDE)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  set(data ${PROJECT_SOURCE_DIR}/tests/data)
+  foreach(mode complementary paper)
+    set(cfg ${CMAKE_CURRENT_BINARY_DIR}/${mode}.toml)
+    file(READ ${data}/mpu6050-roll-and-tilt.toml recording_cfg)
+    file(WRITE ${cfg} "${recording_cfg}\n[filter]\nmode = \"${mode}\"\n")
+    add_test(NAME cross_attitude_${mode}
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/compare_attitude.py
+              ${ATT_CROSS_TOL_DEG} ${ATT_NATIVE_PRINT_ATTITUDE} ${cfg}
+              ${data}/mpu6050-roll-and-tilt.csv
+              -- ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:print_attitude>)
+    set_tests_properties(cross_attitude_${mode} PROPERTIES LABELS cross)
+  endforeach()
+endif()

@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Cross-build attituded for arm64 and/or armhf with Debian's cross compilers and the
+# target's multiarch libraries, run every CTest test of the foreign build under
+# qemu-user (tools/ci/foreign_ctest.py), compare its estimator with the build machine's
+# (tests/cross), and build its .deb. Usage: tools/ci/cross.sh [arm64|armhf|all]
+# (default arm64). Build dirs: build-pkg (native reference), build-<arch>.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+. tools/ci/pkg-common.sh
+start=$(date +%s)
+case ${1:-arm64} in
+  arm64|armhf) arches=(${1:-arm64}) ;;
+  all) arches=(arm64 armhf) ;;
+  *) echo "usage: tools/ci/cross.sh [arm64|armhf|all]" >&2; exit 2 ;;
+esac
+triplet() { case $1 in arm64) echo aarch64-linux-gnu ;; armhf) echo arm-linux-gnueabihf ;; esac; }
+qemu() { case $1 in arm64) echo qemu-aarch64-static ;; armhf) echo qemu-arm-static ;; esac; }
+
+# Target libraries from Debian multiarch (Eigen, CLI11 and nlohmann-json are arch: all).
+pkgs=("${ci_host_packages[@]}" qemu-user-static)
+for a in "${arches[@]}"; do
+  if ! dpkg --print-foreign-architectures | grep -qx "$a"; then
+    [ "$(id -u)" -eq 0 ] && dpkg --add-architecture "$a" || sudo dpkg --add-architecture "$a"
+  fi
+  pkgs+=("g++-$(triplet "$a")" "libi2c-dev:$a" "libsystemd-dev:$a" "libtomlplusplus-dev:$a"
+         "libgtest-dev:$a" "libgmock-dev:$a")
+done
+ci_install "${pkgs[@]}"
+
+# The build machine's estimator, the reference for tests/cross.
+ci_configure build-pkg hardened
+cmake --build build-pkg -j2 --target print_attitude
+native=$PWD/build-pkg/tests/cross/print_attitude
+
+# Tests left out under emulation, and why (printed in the verdict):
+# - attituded_Load asserts zero loop overruns at 200 Hz with many clients: a real-time
+#   property of the host; under qemu-user on a shared 2-core machine the loop is
+#   5-10 times slower and overruns say nothing about the target.
+# - LinuxI2cBusOpen.GivenCharDeviceThatIsNotI2c_*: expects the kernel's ENOTTY for
+#   ioctl(I2C_SLAVE) on /dev/null; qemu-user does not translate the i2c-dev ioctls and
+#   answers ENOSYS itself. (The other i2c-dev tests interpose ioctl in the test binary.)
+exclude='^attituded_Load$|^LinuxI2cBusOpen\.GivenCharDeviceThatIsNotI2c_'
+verdict=()
+for a in "${arches[@]}"; do
+  t=$(triplet "$a")
+  b=build-$a
+  t0=$(date +%s)
+  # Plain flags: the test suites under -Werror (-Wcast-align bites on armhf only).
+  ci_configure "$b" plain -DCMAKE_TOOLCHAIN_FILE=cmake/$t.cmake \
+    -DATT_NATIVE_PRINT_ATTITUDE="$native"
+  cmake --build "$b" -j2
+  t1=$(date +%s)
+  python3 tools/ci/foreign_ctest.py "$b" -E "$exclude" -- "$(command -v "$(qemu "$a")")"
+  t2=$(date +%s)
+  (cd "$b" && rm -f attituded_*.deb && cpack -G DEB >/dev/null)
+  deb=$(ls "$b"/attituded_*_"$a".deb)
+  dpkg-deb -f "$deb" Architecture | grep -qx "$a"
+  file -L <(dpkg-deb --fsys-tarfile "$deb" | tar -xO ./usr/sbin/attituded) | grep -q "ELF.*$( [ "$a" = arm64 ] && echo aarch64 || echo ARM,)"
+  verdict+=("$a: build $((t1 - t0)) s, tests under $(qemu "$a") $((t2 - t1)) s, package $deb")
+done
+
+printf 'cross.sh: %s\n' "${verdict[@]}"
+echo "cross.sh: excluded under emulation: attituded_Load (zero loop overruns: a host timing property)," \
+     "LinuxI2cBusOpen.GivenCharDeviceThatIsNotI2c_* (qemu-user answers ENOSYS to i2c-dev ioctls)"
+echo "cross.sh: all passed for ${arches[*]} in $(( $(date +%s) - start )) s"

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Build the amd64 Debian package with CPack (build-pkg), run lintian on it, and, as
+# root, install it on this machine, check it and purge it (tests/package/install_test.sh).
+# Usage: tools/ci/package.sh    (cross packages: tools/ci/cross.sh)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+. tools/ci/pkg-common.sh
+start=$(date +%s)
+ci_install "${ci_host_packages[@]}" lintian
+
+# Only what the package contains is built (not the test suites): make install must not
+# build "all" first.
+ci_configure build-pkg hardened -DCMAKE_SKIP_INSTALL_ALL_DEPENDENCY=ON
+cmake --build build-pkg -j2 --target attituded attitudectl man att_pkg_changelog
+(cd build-pkg && rm -f attituded_*.deb && cpack -G DEB >/dev/null)
+deb=$(ls build-pkg/attituded_*_"$(dpkg --print-architecture)".deb)
+echo "package.sh: built $deb"
+dpkg-deb -I "$deb" | sed -n '/Package:/,$p'
+
+# lintian: errors fail; every tag it prints is explained in docs/packaging.md.
+lintian --fail-on error --no-tag-display-limit "$deb" | tee build-pkg/lintian.txt
+echo "package.sh: lintian: $(grep -c '^E:' build-pkg/lintian.txt || true) errors, $(grep -c '^W:' build-pkg/lintian.txt || true) warnings"
+
+bash tests/package/install_test.sh "$deb"
+echo "package.sh: all passed in $(( $(date +%s) - start )) s"

@@ -1,0 +1,39 @@
+# Shared by tools/ci/cross.sh and tools/ci/package.sh (sourced from the repo root).
+
+# Install Debian packages that are missing (as root, or through sudo).
+ci_install() {
+  local missing=() p sudo=""
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  echo "ci: installing ${missing[*]}" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -qq
+  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+}
+
+# Build-machine packages for a release build, its man pages and its package.
+ci_host_packages=(cmake g++ make pkg-config python3 libeigen3-dev libtomlplusplus-dev
+  nlohmann-json3-dev libi2c-dev libsystemd-dev libcli11-dev libgtest-dev libgmock-dev
+  scdoc man-db dpkg-dev file systemd)
+
+# Configure a release build with warnings as errors and without benchmarks, installed
+# under /usr (the package's layout). "hardened" adds Debian's hardening flags
+# (dpkg-buildflags, hardening=+all: what lintian checks on the amd64 package).
+# Usage: ci_configure BUILD_DIR hardened|plain [cmake args...]
+ci_configure() {
+  local dir=$1 flags=$2; shift 2
+  if [ ! -f "$dir/CMakeCache.txt" ]; then
+    local cxxflags="" ldflags=""
+    if [ "$flags" = hardened ]; then
+      cxxflags="$(DEB_BUILD_MAINT_OPTIONS=hardening=+all dpkg-buildflags --get CXXFLAGS)"
+      cxxflags+=" $(DEB_BUILD_MAINT_OPTIONS=hardening=+all dpkg-buildflags --get CPPFLAGS)"
+      ldflags="$(DEB_BUILD_MAINT_OPTIONS=hardening=+all dpkg-buildflags --get LDFLAGS)"
+    fi
+    CXXFLAGS=$cxxflags LDFLAGS=$ldflags cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release \
+      -DATT_BUILD_BENCH=OFF -DATT_WERROR=ON -DCMAKE_INSTALL_PREFIX=/usr "$@" >/dev/null
+  fi
+  cmake -S . -B "$dir" "$@" >/dev/null
+}
