@@ -1,15 +1,51 @@
 #!/usr/bin/env bash
-# Build everything with warnings as errors and run every test (CTest).
-# Installs the Debian packages it needs first. Usage: tools/test.sh [build-dir]
-set -euo pipefail
+# Every test of the project, in stages. Installs the Debian packages each stage needs.
+#
+#   main        build with -Werror, every CTest test: unit, config, drivers, daemon
+#               integration (real binary, real socket), systemd units, perf smoke, and
+#               the VM end-to-end test (i2c-stub + vcan on a real kernel under QEMU)
+#   sanitizers  unit and integration tests under ASan+UBSan, threaded parts under TSan
+#   fuzz        libFuzzer on every parser of outside input, ATT_FUZZ_SECONDS each (60)
+#   static      clang-tidy, cppcheck and clang-format
+#   package     the amd64 .deb: lintian, install, check, purge
+#   cross       arm64 cross-build, its tests under qemu-user, numerics against x86-64
+#               (armhf too with ATT_CROSS=all)
+#
+# Usage: tools/test.sh            all stages (about 40 min on 2 cores, see README)
+#        ATT_STAGES="main fuzz" tools/test.sh
+set -uo pipefail
 cd "$(dirname "$0")/.."
-build=${1:-build-test}
+stages=${ATT_STAGES:-main sanitizers fuzz static package cross}
 start=$(date +%s)
+passed=0
+failed=0
+failed_names=""
 
-bash tools/deps.sh test
+stage_main() {
+  bash tools/deps.sh test || return 1
+  cmake -S . -B build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo -DATT_WERROR=ON >/dev/null || return 1
+  cmake --build build-test -j2 || return 1
+  ctest --test-dir build-test --output-on-failure -j2 --timeout 600
+}
+stage_sanitizers() { bash tools/ci/sanitizers.sh all; }
+stage_fuzz() { bash tools/ci/fuzz.sh "${ATT_FUZZ_SECONDS:-60}"; }
+stage_static() { bash tools/ci/static-analysis.sh --format; }
+stage_package() { bash tools/ci/package.sh; }
+stage_cross() { bash tools/ci/cross.sh "${ATT_CROSS:-arm64}"; }
 
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DATT_WERROR=ON >/dev/null
-cmake --build "$build" -j2
-ctest --test-dir "$build" --output-on-failure -j2 --timeout 600
+for s in $stages; do
+  t0=$(date +%s)
+  echo "=== tools/test.sh: stage $s"
+  if "stage_$s"; then
+    passed=$((passed + 1))
+    echo "=== tools/test.sh: stage $s passed in $(( $(date +%s) - t0 )) s"
+  else
+    failed=$((failed + 1))
+    failed_names="$failed_names $s"
+    echo "=== tools/test.sh: stage $s FAILED after $(( $(date +%s) - t0 )) s"
+  fi
+done
 
-echo "tools/test.sh: all tests passed in $(( $(date +%s) - start )) s"
+echo "=== tools/test.sh: $(( $(date +%s) - start )) s in all${failed_names:+; failed:$failed_names}"
+echo "stages: $passed passed, $failed failed"
+[ "$failed" -eq 0 ]
