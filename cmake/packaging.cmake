@@ -35,10 +35,11 @@ set(CPACK_DEBIAN_PACKAGE_DEPENDS "systemd")
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS "i2c-tools, can-utils, gnuplot-nox")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "real-time attitude daemon for the MPU-6050")
 set(CPACK_PACKAGE_DESCRIPTION
-  "attituded reads an InvenSense MPU-6050 through i2c-dev, removes the gyro's zero\n"
-  "drift as a function of the chip temperature, runs a complementary filter at a\n"
-  "fixed rate and broadcasts roll, pitch and yaw on SocketCAN and on a Unix socket.\n"
-  "attitudectl watches and controls it and replays recordings offline.")
+  "attituded reads an InvenSense MPU-6050 through i2c-dev, removes the gyro's\n"
+  "zero drift as a function of the chip temperature, runs a complementary\n"
+  "filter at a fixed rate and broadcasts roll, pitch and yaw on SocketCAN and\n"
+  "on a Unix socket. attitudectl watches and controls it, calibrates the\n"
+  "temperature drift and replays recordings offline.")
 string(JOIN "" CPACK_PACKAGE_DESCRIPTION ${CPACK_PACKAGE_DESCRIPTION})
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA
   ${ATT_PKG_DIR}/conffiles ${ATT_PKG_DIR}/postinst ${ATT_PKG_DIR}/prerm ${ATT_PKG_DIR}/postrm)

@@ -4,11 +4,13 @@
 add_executable(print_attitude print_attitude.cpp)
 target_link_libraries(print_attitude PRIVATE att_config att_warnings)
 
-# Tolerance, degrees: double-precision rounding differences (libm's last bit, fused
-# multiply-adds on aarch64) stay below 1e-9 deg over the recording because the filter
-# is contractive; a single-precision path anywhere would show ~1e-5 deg (float's 6e-8
-# relative step times tens of degrees). 1e-8 deg separates the two.
-set(ATT_CROSS_TOL_DEG 1e-8 CACHE STRING "armhf/arm64 against x86-64, degrees")
+# Tolerances. Double-precision rounding differences (libm's last bit, fused multiply-adds
+# on aarch64) stay near 1e-14 in the quaternion and bias (the filter is contractive, they
+# do not grow); roll/yaw amplify them near pitch +-90 deg (measured up to 2e-9 deg on
+# armhf). A single-precision path anywhere would show about 1e-7 in the state (float's
+# 6e-8 relative step) and 1e-5 deg or more in the angles. So: state 1e-10, angles 1e-6 deg.
+set(ATT_CROSS_TOL_DEG 1e-6 CACHE STRING "angles against x86-64, degrees")
+set(ATT_CROSS_TOL_STATE 1e-10 CACHE STRING "quaternion and bias (deg/s) against x86-64")
 set(ATT_NATIVE_PRINT_ATTITUDE "" CACHE FILEPATH "print_attitude built for the build machine")
 if(CMAKE_CROSSCOMPILING AND ATT_NATIVE_PRINT_ATTITUDE)
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
@@ -19,7 +21,7 @@ if(CMAKE_CROSSCOMPILING AND ATT_NATIVE_PRINT_ATTITUDE)
     file(WRITE ${cfg} "${recording_cfg}\n[filter]\nmode = \"${mode}\"\n")
     add_test(NAME cross_attitude_${mode}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/compare_attitude.py
-              ${ATT_CROSS_TOL_DEG} ${ATT_NATIVE_PRINT_ATTITUDE} ${cfg}
+              ${ATT_CROSS_TOL_DEG} ${ATT_CROSS_TOL_STATE} ${ATT_NATIVE_PRINT_ATTITUDE} ${cfg}
               ${data}/mpu6050-roll-and-tilt.csv
               -- ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:print_attitude>)
     set_tests_properties(cross_attitude_${mode} PROPERTIES LABELS cross)

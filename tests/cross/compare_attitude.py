@@ -1,14 +1,13 @@
 #!/usr/bin/env python3
 """The estimator of a cross build (under qemu-user) against the build machine's.
 
-  compare_attitude.py TOL_DEG NATIVE_PRINT_ATTITUDE CONFIG RAW.csv -- FOREIGN_CMD...
+  compare_attitude.py TOL_DEG TOL_STATE NATIVE_PRINT_ATTITUDE CONFIG RAW.csv -- FOREIGN_CMD...
 
 Both print_attitude runs see the same recording and config. Every accepted step must
-be there in both, with identical flags and time stamps, and roll, pitch, yaw within
-TOL_DEG degrees (yaw compared across the +-180 wrap); the quaternion and bias columns
-within TOL_DEG * pi/180. Prints the largest differences.
+be there in both, with identical flags and time stamps; roll, pitch, yaw within TOL_DEG
+degrees (yaw across the +-180 wrap); the filter state (quaternion components, bias in
+deg/s) within TOL_STATE. Prints the largest differences.
 """
-import math
 import subprocess
 import sys
 
@@ -23,7 +22,8 @@ def table(cmd):
 
 def main(argv):
     sep = argv.index("--")
-    tol_deg, native, config, raw = float(argv[1]), argv[2], argv[3], argv[4]
+    tol_deg, tol_state = float(argv[1]), float(argv[2])
+    native, config, raw = argv[3], argv[4], argv[5]
     foreign = argv[sep + 1:]
     head, a = table([native, config, raw])
     _, b = table(foreign + [config, raw])
@@ -45,9 +45,8 @@ def main(argv):
     ok = bad_flags == 0
     if bad_flags:
         print(f"FAIL: flags differ in {bad_flags} of {len(a)} steps")
-    tol_rad = tol_deg * math.pi / 180.0
     for name, d in worst.items():
-        tol = tol_deg if name.endswith("_deg") else tol_rad
+        tol = tol_deg if name.endswith("_deg") else tol_state
         verdict = "ok" if d <= tol else "FAIL"
         ok &= d <= tol
         print(f"{verdict}: {name}: max |difference| {d:.3g} (tolerance {tol:.3g}) over {len(a)} steps")

@@ -43,16 +43,18 @@ check "/etc/attituded/attituded.toml is a conffile" \
 
 # --- dependencies: every library the binaries load comes from a declared package -------
 depends=$(dpkg-query -W -f='${Depends}' attituded)
+names=$(tr ',|' '\n\n' <<<"$depends" | sed 's/^ *//; s/ .*//')   # package names only
+dep_fail=0
 for bin in /usr/sbin/attituded /usr/bin/attitudectl; do
   for lib in $(objdump -p "$bin" | awk '/NEEDED/ { print $2 }'); do
     path=$(ldconfig -p | awk -v l="$lib" '$1 == l && /x86-64|64bit/ { print $NF; exit }')
     [ -n "$path" ] || path=$(ldconfig -p | awk -v l="$lib" '$1 == l { print $NF; exit }')
     pkg=$(dpkg -S "$(realpath "$path")" 2>/dev/null | head -1 | cut -d: -f1)
     [ -z "$pkg" ] && pkg=$(dpkg -S "$path" 2>/dev/null | head -1 | cut -d: -f1)
-    grep -qE "(^|, )$pkg( |,|$)" <<<"$depends" || bad "$bin needs $lib ($pkg), not in Depends: $depends"
+    grep -qxF "$pkg" <<<"$names" || { bad "$bin needs $lib ($pkg), not in Depends: $depends"; dep_fail=1; }
   done
 done
-ok "Depends (from dpkg-shlibdeps): $depends"
+[ $dep_fail -eq 0 ] && ok "Depends (from dpkg-shlibdeps) covers every NEEDED library: $depends"
 
 # --- user, group and directories from sysusers and tmpfiles --------------------------
 pw=$(getent passwd attituded || true)

@@ -18,7 +18,7 @@ echo "package.sh: built $deb"
 dpkg-deb -I "$deb" | sed -n '/Package:/,$p'
 
 # lintian: errors fail; every tag it prints is explained in docs/packaging.md.
-lintian --fail-on error --no-tag-display-limit "$deb" | tee build-pkg/lintian.txt
+lintian --fail-on error --tag-display-limit 0 "$deb" | tee build-pkg/lintian.txt
 echo "package.sh: lintian: $(grep -c '^E:' build-pkg/lintian.txt || true) errors, $(grep -c '^W:' build-pkg/lintian.txt || true) warnings"
 
 bash tests/package/install_test.sh "$deb"
