@@ -61,6 +61,15 @@ void read_signs(TomlSection& s, const std::string& key, Vec3* out) {
   *out = Vec3(static_cast<double>(v[0]), static_cast<double>(v[1]), static_cast<double>(v[2]));
 }
 
+// A file path from the config: no NUL byte (the path would end there at the syscall),
+// and a relative one (taken from the config file's folder) may not climb out with "..".
+void check_file_path(TomlSection& s, const std::string& key, const std::string& path) {
+  if (path.find('\0') != std::string::npos)
+    s.error(s.node(key), key, "must not contain a NUL character");
+  else if (!path.empty() && path[0] != '/' && path.find("..") != std::string::npos)
+    s.error(s.node(key), key, "relative paths may not contain \"..\"");
+}
+
 void read_sim_faults(TomlSection s, SimFaults* f) {
   s.get_double("error_probability", 0.0, 1.0, &f->error_probability);
   s.get_double_list("errors_window", 0.0, 1e9, 2, 2, &f->errors_window);
@@ -75,7 +84,7 @@ void read_sim_faults(TomlSection s, SimFaults* f) {
 
 void read_sim(TomlSection s, SimConfig* c) {
   s.get_string("scenario", &c->scenario, {"rest", "tilt", "ramp", "replay"});
-  s.get_string("replay_file", &c->replay_file);
+  if (s.get_string("replay_file", &c->replay_file)) check_file_path(s, "replay_file", c->replay_file);
   s.get_double("roll_deg", -180, 180, &c->roll_deg);
   s.get_double("pitch_deg", -90, 90, &c->pitch_deg);
   s.get_double("tilt_amplitude_deg", 0, 90, &c->tilt_amplitude_deg);
@@ -95,7 +104,8 @@ void read_sim(TomlSection s, SimConfig* c) {
 
 void read_sensor(TomlSection s, SensorConfig* c) {
   s.get_string("driver", &c->driver, {"mpu6050", "sim"});
-  if (s.get_string("device", &c->device) && (c->device.empty() || c->device[0] != '/'))
+  if (s.get_string("device", &c->device) &&
+      (c->device.empty() || c->device[0] != '/' || c->device.find('\0') != std::string::npos))
     s.error(s.node("device"), "device", "must be an absolute path such as /dev/i2c-1");
   long long addr = c->address;
   if (s.get_int("address", 0x68, 0x69, &addr)) c->address = static_cast<int>(addr);
@@ -167,9 +177,7 @@ void read_filter(TomlSection s, FilterParams* f) {
 }
 
 void read_tempcal(TomlSection s, TempcalConfig* c) {
-  if (s.get_string("file", &c->file) && !c->file.empty() && c->file[0] != '/' &&
-      c->file.find("..") != std::string::npos)
-    s.error(s.node("file"), "file", "relative paths may not contain \"..\"");
+  if (s.get_string("file", &c->file)) check_file_path(s, "file", c->file);
   s.finish();
 }
 
@@ -191,8 +199,9 @@ void read_socket(TomlSection s, SocketConfig* c) {
   s.get_bool("enabled", &c->enabled);
   if (s.get_string("path", &c->path)) {
     // sun_path holds 108 bytes including the terminator.
-    if (c->path.empty() || c->path.size() > 107)
-      s.error(s.node("path"), "path", "must be 1 to 107 characters");
+    if (c->path.size() < 2 || c->path.size() > 107 || c->path[0] != '/' ||
+        c->path.find('\0') != std::string::npos)
+      s.error(s.node("path"), "path", "must be an absolute path of 2 to 107 characters");
   }
   get_int_as(s, "mode", 0, 0777, &c->mode);
   get_int_as(s, "max_clients", 1, 1024, &c->max_clients);

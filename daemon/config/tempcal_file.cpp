@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -73,6 +74,9 @@ std::optional<Tempcal> parse_tempcal(std::string_view text, const std::string& s
   for (std::size_t i = 0; i < 3; ++i) read_axis(gyro.sub(kAxes[i]), &cal.gyro[i]);
   gyro.finish();
   top.finish();
+  // A file with no axis compensates nothing: an error, not a silent "no tempcal".
+  if (errs.messages().empty() && !cal.any())
+    errs.add(nullptr, "gyro", "no [gyro.x], [gyro.y] or [gyro.z] table: nothing to compensate with");
   if (!errs.messages().empty()) {
     if (error) {
       error->clear();
@@ -84,14 +88,35 @@ std::optional<Tempcal> parse_tempcal(std::string_view text, const std::string& s
 }
 
 std::optional<Tempcal> load_tempcal(const std::string& path, std::string* error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    if (error) *error = path + ": cannot open: " + std::strerror(errno);
+  // O_NONBLOCK: a FIFO without writer must not block the daemon's start or reload;
+  // only a regular file is read (a directory or FIFO otherwise reads as an empty
+  // file, i.e. silently no compensation). Found by tests/robustness.
+  auto fail = [&](const std::string& what) {
+    if (error) *error = path + ": " + what;
     return std::nullopt;
+  };
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) return fail(std::string("cannot open: ") + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    return fail("not a regular file");
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_tempcal(ss.str(), path, error);
+  std::string text;
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int e = errno;
+      ::close(fd);
+      return fail(std::string("read error: ") + std::strerror(e));
+    }
+    if (n == 0) break;
+    text.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  return parse_tempcal(text, path, error);
 }
 
 std::string format_tempcal(const Tempcal& cal, const std::string& comment) {
@@ -106,7 +131,13 @@ std::string format_tempcal(const Tempcal& cal, const std::string& comment) {
     if (!cal.gyro[i]) continue;
     const auto& a = *cal.gyro[i];
     o << "\n[gyro." << kAxes[i] << "]\npoly = [";
-    for (std::size_t j = 0; j < a.poly.size(); ++j) o << (j ? ", " : "") << a.poly[j];
+    // Shortest text that reads back to the same double (10 digits could overflow
+    // 1.7976931348623157e308 to inf, found by tests/fuzz/fuzz_tempcal).
+    for (std::size_t j = 0; j < a.poly.size(); ++j) {
+      char num[32];
+      const auto r = std::to_chars(num, num + sizeof num, a.poly[j]);
+      o << (j ? ", " : "") << std::string_view(num, static_cast<std::size_t>(r.ptr - num));
+    }
     o << "]   # c0, c1, ... in deg/s, T in degC\n";
     o << "t_min = " << std::fixed << std::setprecision(3) << a.t_min_c << "\n";
     o << "t_max = " << a.t_max_c << "\n" << std::defaultfloat << std::setprecision(10);

@@ -67,7 +67,9 @@ bool parse_signal(std::string_view line, Signal* s) {
       q1 == std::string_view::npos || q2 == std::string_view::npos) {
     return false;
   }
-  if (!parse_int(rest.substr(0, bar), &s->start_bit)) return false;
+  // Bits of a CAN FD frame at most (64 bytes): no int overflow walking the field.
+  if (!parse_int(rest.substr(0, bar), &s->start_bit) || s->start_bit < 0 || s->start_bit > 511)
+    return false;
   if (!parse_int(rest.substr(bar + 1, at - bar - 1), &s->length)) return false;
   const char order = rest[at + 1];
   const char sign = rest[at + 2];
@@ -171,7 +173,8 @@ std::int64_t extract_raw(const Signal& sig, const std::uint8_t* data, int dlc) {
   int pos = sig.start_bit;
   for (int i = 0; i < sig.length; ++i) {
     const int byte = pos / 8;
-    const std::uint64_t bit = (byte < dlc) ? ((data[byte] >> (pos % 8)) & 1u) : 0u;
+    // A negative start bit reads as zeros, not before the frame (tests/fuzz/fuzz_dbc).
+    const std::uint64_t bit = (pos >= 0 && byte < dlc) ? ((data[byte] >> (pos % 8)) & 1u) : 0u;
     if (sig.little_endian) {
       raw |= bit << i;
       ++pos;

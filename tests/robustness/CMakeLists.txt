@@ -9,7 +9,7 @@ target_link_libraries(atomic_writer PRIVATE att_config att_warnings)
 
 set(ATT_ROBUST_ENV
   "ATTITUDED=$<TARGET_FILE:attituded>;ATTITUDECTL=$<TARGET_FILE:attitudectl>;ATT_ATOMIC_WRITER=$<TARGET_FILE:atomic_writer>;PYTHONDONTWRITEBYTECODE=1")
-foreach(group test_socket_load.SocketLoad test_faults_privilege.StuckData
+foreach(group test_socket_load.SocketLoad test_faults_privilege.SensorFaults
         test_faults_privilege.Watchdog test_faults_privilege.UnusableTempcal
         test_faults_privilege.KillDuringWrite test_faults_privilege.LeastPrivilege
         test_faults_privilege.ConfigPaths

@@ -1,6 +1,7 @@
 """Faults and least privilege, against the real attituded on its simulator.
 
-- stuck data through [sensor.sim.faults] stuck: flag, counter, recovery, steady rate;
+- stuck data and a chip reset through [sensor.sim.faults]: flag, counter, recovery,
+  steady loop rate;
 - the systemd watchdog through a fake NOTIFY_SOCKET: READY=1, WATCHDOG=1 every
   WATCHDOG_USEC/2, no ping while a transfer blocks the loop, pings again after,
   STOPPING=1 at SIGTERM (sd_notify(3), sd_watchdog_enabled(3));
@@ -42,7 +43,7 @@ class DaemonCase(test_attituded.DaemonTest):
         return self.daemon
 
 
-class StuckData(DaemonCase):
+class SensorFaults(DaemonCase):
     def test_stuck_registers_raise_the_flag_and_clear(self):
         # Data registers frozen from 1.0 to 2.5 s; stuck_after = 50 identical bursts
         # (0.25 s at 200 Hz) raises stuck_data; it clears once the data moves again.
@@ -65,6 +66,25 @@ class StuckData(DaemonCase):
         rate = (after["loop"]["ticks"] - before["loop"]["ticks"]) / (t_after - t_before)
         self.assertAlmostEqual(rate, 200.0, delta=20.0)
         self.assertEqual(after["loop"]["overruns"], 0)
+
+
+    def test_chip_reset_keeps_the_loop_rate(self):
+        # Registers back to power-on defaults at 1.0 s: the round-robin register check
+        # notices (config_mismatches), the driver re-initialises; the loop keeps 200 Hz.
+        d = self.start(sim='scenario = "rest"\n[sensor.sim.faults]\nreset_at = [1.0]')
+        time.sleep(0.6)
+        before, t_before = d.stats(), time.monotonic()
+        time.sleep(2.0)
+        after, t_after = d.stats(), time.monotonic()
+        self.assertGreaterEqual(after["sensor"]["config_mismatches"], 1)
+        self.assertGreaterEqual(after["sensor"]["recoveries"], 1)
+        self.assertEqual(after["sensor"]["state"], "running")
+        self.assertNotIn("sensor_fault", after["sensor"]["flags"])
+        rate = (after["loop"]["ticks"] - before["loop"]["ticks"]) / (t_after - t_before)
+        self.assertAlmostEqual(rate, 200.0, delta=20.0)
+        self.assertEqual(after["loop"]["overruns"], 0)
+        # Samples flowed again after the reset (not just ticks).
+        self.assertGreater(after["loop"]["samples"] - before["loop"]["samples"], 200)
 
 
 class Watchdog(unittest.TestCase):
@@ -209,6 +229,40 @@ class KillDuringWrite(unittest.TestCase):
         # And an uninterrupted write replaces the file completely.
         subprocess.run([ATOMIC_WRITER, path, "1000"], check=True, stdout=subprocess.DEVNULL)
         self.assertEqual(os.path.getsize(path), 1000)
+
+
+    @unittest.skipUnless(os.environ.get("ATTITUDECTL"), "set ATTITUDECTL (CTest does)")
+    def test_kill_9_of_attitudectl_fit_leaves_old_or_complete_new_file(self):
+        tmp = tempfile.mkdtemp(prefix="attituded-rb-")
+        csv = os.path.join(tmp, "raw.csv")
+        # 30 min at 100 Hz at rest, chip temperature 20 -> 60 degC, gyro bias linear in T.
+        with open(csv, "w") as f:
+            f.write("t_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps,temp_c\n")
+            for i in range(180000):
+                t = i * 0.01
+                temp = 20.0 + 40.0 * i / 180000
+                f.write("%.2f,0,0,1,%.5f,%.5f,0.01,%.3f\n" % (t, 0.1 + 0.002 * temp, -0.2 + 0.003 * temp, temp))
+        out = os.path.join(tmp, "tempcal.toml")
+        cmd = [os.environ["ATTITUDECTL"], "fit", "--input", csv, "--output", out]
+        t0 = time.monotonic()
+        subprocess.run(cmd, check=True, capture_output=True)
+        runtime = time.monotonic() - t0
+        with open(out, "rb") as f:
+            new = f.read()
+        old = b"# the previous calibration\n[gyro.x]\npoly = [0.5]\nt_min = 0.0\nt_max = 50.0\n"
+        outcomes = set()
+        for i in range(10):
+            with open(out, "wb") as f:
+                f.write(old)
+            p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            time.sleep(runtime * (0.1 + 0.1 * i))  # spread over the run, the last ones after it
+            p.kill()
+            p.wait()
+            with open(out, "rb") as f:
+                now = f.read()
+            self.assertIn(now, (old, new), "round %d: tempcal file neither the old nor the new one" % i)
+            outcomes.add(now == new)
+        self.assertIn(False, outcomes, "no kill landed before the write")
 
 
 def nobody():
