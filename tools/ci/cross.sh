@@ -57,7 +57,9 @@ for a in "${arches[@]}"; do
   (cd "$b" && rm -f attituded_*.deb && cpack -G DEB >/dev/null)
   deb=$(ls "$b"/attituded_*_"$a".deb)
   dpkg-deb -f "$deb" Architecture | grep -qx "$a"
-  file -L <(dpkg-deb --fsys-tarfile "$deb" | tar -xO ./usr/sbin/attituded) | grep -q "ELF.*$( [ "$a" = arm64 ] && echo aarch64 || echo ARM,)"
+  dpkg-deb -x "$deb" "$b/deb-root"
+  file "$b/deb-root/usr/sbin/attituded" | grep -q "ELF.*$( [ "$a" = arm64 ] && echo 'ARM aarch64' || echo 'ARM, EABI5')"
+  rm -rf "$b/deb-root"
   verdict+=("$a: build $((t1 - t0)) s, tests under $(qemu "$a") $((t2 - t1)) s, package $deb")
 done
 
