@@ -49,6 +49,23 @@ class Daemon(harness.Daemon):
                 self.stop(timeout=2)
                 raise
 
+    def attitude(self, timeout=10.0):
+        """ATTITUDE of a fresh client; before the first sample the daemon answers ERROR
+        "no attitude yet" (slow under sanitizers), so ask again until the loop runs."""
+        c = self.client()
+        try:
+            end = time.monotonic() + timeout
+            while True:
+                c.send({"cmd": "get"})
+                m = c.next()
+                while m["class"] not in ("ATTITUDE", "ERROR"):
+                    m = c.next()
+                if m["class"] == "ATTITUDE" or time.monotonic() > end:
+                    return m
+                time.sleep(0.05)
+        finally:
+            c.close()
+
     def wait_socket(self, timeout=10.0):
         end = time.monotonic() + timeout
         while not os.path.exists(self.sock):

@@ -157,7 +157,7 @@ class UnusableTempcal(DaemonCase):
 
     def check_flagged(self, d, name):
         """Flags on the sample and in STATS, the loud log line; returns STATS' error."""
-        flags = d.client().request({"cmd": "get"}, "ATTITUDE")["flags"]
+        flags = d.attitude()["flags"]
         for flag in ("tempcal_invalid", "no_tempcal"):
             self.assertIn(flag, flags)
         self.assertIn("WITHOUT drift compensation", d.log_text())
@@ -292,11 +292,16 @@ class LeastPrivilege(DaemonCase):
         st = os.stat("/proc/%d" % d.proc.pid)
         uid, gid = nobody()
         self.assertEqual(st.st_uid, uid)
-        a = d.client().request({"cmd": "get"}, "ATTITUDE")
-        self.assertEqual(a["class"], "ATTITUDE")
+        self.assertEqual(d.attitude()["class"], "ATTITUDE")
         log = d.log_text()
         self.assertRegex(log, r"SCHED_FIFO priority 50: Operation not permitted")
-        self.assertRegex(log, r"mlockall: (Cannot allocate memory|Operation not permitted)")
+        # ASan replaces mlockall with a no-op that succeeds: no warning to expect there.
+        with open(ATTITUDED, "rb") as f:
+            asan = b"__asan_init" in f.read()
+        if not asan:
+            self.assertRegex(log, r"mlockall: (Cannot allocate memory|Operation not permitted)")
+        with open("/proc/%d/status" % d.proc.pid) as f:
+            self.assertIn("VmLck:\t       0 kB", f.read())  # nothing locked
         # Socket: 0660, owned by the daemon's user and group.
         s = os.stat(d.sock)
         self.assertEqual(s.st_mode & 0o7777, 0o660)

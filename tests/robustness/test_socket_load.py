@@ -50,8 +50,14 @@ def watcher_proc(path, n, duration_s, out):
                    "first_t": None, "last_t": None})
     cpu0, wall0 = time.process_time(), time.monotonic()
     end = wall0 + duration_s
+    max_stall = 0.0  # longest time between two wake-ups of this process, s
+    last_wake = wall0
     while time.monotonic() < end:
-        for key, _ in sel.select(0.2):
+        ready = sel.select(0.2)
+        now = time.monotonic()
+        max_stall = max(max_stall, now - last_wake)
+        last_wake = now
+        for key, _ in ready:
             c = st[key.data]
             try:
                 data = key.fileobj.recv(1 << 20)
@@ -81,7 +87,8 @@ def watcher_proc(path, n, duration_s, out):
     wall = time.monotonic() - wall0
     for key in list(sel.get_map().values()):
         key.fileobj.close()
-    out.put({"clients": [{k: v for k, v in c.items() if k != "buf"} for c in st], "cpu_fraction": cpu / wall})
+    out.put({"clients": [{k: v for k, v in c.items() if k != "buf"} for c in st], "cpu_fraction": cpu / wall,
+             "max_stall_s": max_stall})
 
 
 def churner_proc(path, duration_s, out):
@@ -194,12 +201,16 @@ class SocketLoad(unittest.TestCase):
 
         # Watchers: seq strictly increasing, +1 per message at 200 Hz of a 200 Hz loop.
         watch = [c for r in results if "clients" in r for c in r["clients"]]
-        cpu = [r["cpu_fraction"] for r in results if "clients" in r]
+        cpu = ["%.2f" % r["cpu_fraction"] for r in results if "clients" in r]
+        stall = ["%.3f" % r["max_stall_s"] for r in results if "clients" in r]
+        dropped = [c["dropped"] for c in s1["socket"]["per_client"][1:]]
         self.assertEqual(len(watch), WATCHERS)
         for i, c in enumerate(watch):
             self.assertFalse(c["closed"], "watcher %d was closed by the daemon" % i)
             self.assertEqual(c["backwards"], 0, "watcher %d: seq went backwards" % i)
-            self.assertLessEqual(c["max_gap"], 1, "watcher %d: seq gap %d (client CPU use %s)" % (i, c["max_gap"], cpu))
+            self.assertLessEqual(c["max_gap"], 1, "watcher %d: seq gap %d (watcher processes: CPU use %s, longest "
+                                 "stall %s s; daemon drops per client %s, stream_overruns %d)"
+                                 % (i, c["max_gap"], cpu, stall, dropped, s1["loop"]["stream_overruns"]))
             # Every sample of the window: count == span of seq (+1), and >= 90 % of the nominal rate.
             self.assertGreater(c["count"], 0.9 * RATE_HZ * (DURATION_S - 2.0), "watcher %d got %d" % (i, c["count"]))
         churn = [r for r in results if "cycles" in r][0]
@@ -234,9 +245,9 @@ class SocketLoad(unittest.TestCase):
         fd_max = max(s[2] for s in warm)
         fd_min = min(s[2] for s in warm)
         sys.stderr.write("\nload %.0f s: VmRSS %d -> max %d KiB after warm-up, fds %d..%d (idle %d), "
-                         "churn cycles %d, watcher CPU %s, per watcher min %d msgs\n"
+                         "churn cycles %d, watcher CPU %s, longest stall %s s, per watcher min %d msgs\n"
                          % (DURATION_S, rss_base, rss_max, fd_min, fd_max, idle_fds, churn["cycles"],
-                            ["%.2f" % x for x in cpu], min(c["count"] for c in watch)))
+                            cpu, stall, min(c["count"] for c in watch)))
         self.assertLessEqual(rss_max - rss_base, RSS_GROWTH_KIB, "VmRSS grew under load: %s" % warm)
         self.assertGreaterEqual(fd_min, fd_steady)
         self.assertLessEqual(fd_max, fd_steady + CHURNERS + 4 + 1)  # + the stats client

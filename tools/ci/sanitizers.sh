@@ -24,8 +24,10 @@ export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:exitcode=66
 norand=()
 if setarch "$(uname -m)" -R true 2>/dev/null; then norand=(setarch "$(uname -m)" -R); fi
 
+# No -Werror here: gcc's -Wmaybe-uninitialized gives false positives on instrumented
+# code (std::regex, std::function); warnings are the job of the -Werror build (tools/test.sh).
 configure() {  # dir sanitizers
-  cmake -S . -B "$1" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DATT_WERROR=ON -DATT_BUILD_BENCH=OFF \
+  cmake -S . -B "$1" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DATT_WERROR=OFF -DATT_BUILD_BENCH=OFF \
     -DATT_SANITIZE="$2" >/dev/null
 }
 

@@ -26,7 +26,7 @@ for e in json.load(open(sys.argv[1] + "/compile_commands.json")):
     f = e["file"]
     if any("/%s/" % d in f for d in ("daemon", "drivers", "tools")): print(f)' "$build" | sort -u)
 echo "static-analysis.sh: clang-tidy on $(wc -w <<<"$files") files"
-if ! run-clang-tidy-14 -p "$build" -j 2 -quiet $files >"$build/clang-tidy.log" 2>&1; then
+if ! run-clang-tidy-14 -p "$build" -j "${TIDY_JOBS:-2}" -quiet $files >"$build/clang-tidy.log" 2>&1; then
   grep -E "(warning|error):" "$build/clang-tidy.log" | sort -u | head -100 >&2
   echo "static-analysis.sh: clang-tidy FAILED (full log $build/clang-tidy.log)" >&2
   status=1
@@ -34,11 +34,16 @@ else
   echo "static-analysis.sh: clang-tidy clean"
 fi
 
-# cppcheck: same translation units, project headers only (-isystem ones are skipped).
-if ! cppcheck --project="$build/compile_commands.json" --std=c++20 -j 2 --quiet \
+# cppcheck: the same translation units (a filtered copy of the database); headers from
+# -isystem paths (Eigen, toml++, nlohmann) are not analysed.
+python3 -c '
+import json, sys
+db = [e for e in json.load(open(sys.argv[1] + "/compile_commands.json"))
+      if any("/%s/" % d in e["file"] for d in ("daemon", "drivers", "tools"))]
+json.dump(db, open(sys.argv[1] + "/compile_commands.own.json", "w"))' "$build"
+if ! cppcheck --project="$build/compile_commands.own.json" --std=c++20 -j 2 --quiet \
        --enable=warning,performance,portability --inline-suppr --error-exitcode=1 \
        --suppress=missingIncludeSystem --suppress='*:/usr/*' \
-       --file-filter='*/daemon/*' --file-filter='*/drivers/*' --file-filter='*/tools/*' \
        >"$build/cppcheck.log" 2>&1; then
   cat "$build/cppcheck.log" >&2
   echo "static-analysis.sh: cppcheck FAILED" >&2
