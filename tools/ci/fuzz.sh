@@ -54,7 +54,7 @@ for t in "${targets[@]}"; do
   log="$build/logs/$t.log"
   last=$(grep -E '^#[0-9]+' "$log" | tail -1 || true)
   execs=$(grep -oE 'stat::number_of_executed_units: [0-9]+' "$log" | awk '{print $2}' || true)
-  eps=$(grep -oE 'stat::average_exec_per_sec: [0-9]+' "$log" | awk '{print $2}' || true)
+  eps=$(sed -nE 's/.* exec\/s: ([0-9]+).*/\1/p' <<<"$last" || true)
   cov=$(sed -nE 's/.* cov: ([0-9]+).*/\1/p' <<<"$last" || true)
   ft=$(sed -nE 's/.* ft: ([0-9]+).*/\1/p' <<<"$last" || true)
   corp=$(sed -nE 's/.* corp: ([0-9]+).*/\1/p' <<<"$last" || true)
