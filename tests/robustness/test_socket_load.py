@@ -155,7 +155,10 @@ def hostile_clients(d):
 class SocketLoad(unittest.TestCase):
     def test_load_and_hostile_clients(self):
         # As root (CI) the loop runs SCHED_FIFO, as in production (the harness's choice).
-        d = Daemon(max_clients=128)
+        # max_clients: 76 steady clients, plus the churners' closed connections the I/O
+        # thread has not read the EOF of yet (at ~7000 connects/s they pile up when the
+        # machine is busy; with 128 some churners got "too many clients").
+        d = Daemon(max_clients=256)
         try:
             self.run_load(d)
         except BaseException:
