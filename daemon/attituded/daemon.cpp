@@ -149,7 +149,7 @@ struct Daemon {
       return {false, m};
     }
     if (!loop->post_params(params.get())) return {false, "a reload is already in progress"};
-    params.release();  // now owned by the loop until it comes back through take_retired()
+    (void)params.release();  // owned by the loop until it comes back through take_retired()
     // Answer once the loop runs with the new settings (next tick), so that a client's
     // next "get" already shows them. Bounded: a stalled loop does not stall the I/O side.
     for (int i = 0; i < 200 && !loop->params_taken(); ++i) {
@@ -330,7 +330,7 @@ bool Daemon::setup(std::string* error) {
 }
 
 void Daemon::periodic(double now) {
-  if (PipelineParams* old = loop->take_retired()) delete old;
+  delete loop->take_retired();  // the parameters a reload replaced (null: none)
   if (watchdog_interval_s > 0.0 && now >= next_watchdog_s) {
     next_watchdog_s = now + watchdog_interval_s;
     // Fed only while the loop's heartbeat moves: a stalled loop stops the pings.

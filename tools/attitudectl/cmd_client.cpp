@@ -34,13 +34,18 @@ std::string attitude_text(const nlohmann::json& j) {
   return buf;
 }
 
+// Element i of a numeric array member, NaN when the daemon's line lacks it.
+double elem(const nlohmann::json& j, const char* key, std::size_t i) {
+  const auto it = j.find(key);
+  if (it == j.end() || !it->is_array() || it->size() <= i || !(*it)[i].is_number()) return NAN;
+  return (*it)[i].get<double>();
+}
+
 std::string raw_text(const nlohmann::json& j) {
   char buf[256];
-  const auto& a = j["accel"];
-  const auto& g = j["gyro"];
   std::snprintf(buf, sizeof buf, "t %.3f  accel %7.4f %7.4f %7.4f g  gyro %8.3f %8.3f %8.3f °/s  %6.2f °C",
-                j.value("t", NAN), a[0].get<double>(), a[1].get<double>(), a[2].get<double>(),
-                g[0].get<double>(), g[1].get<double>(), g[2].get<double>(), j.value("temp", NAN));
+                j.value("t", NAN), elem(j, "accel", 0), elem(j, "accel", 1), elem(j, "accel", 2),
+                elem(j, "gyro", 0), elem(j, "gyro", 1), elem(j, "gyro", 2), j.value("temp", NAN));
   return buf;
 }
 

@@ -72,6 +72,6 @@ int plot_fit(const calib::FitResult& fit, const std::string& png);
 // Fit (or two-point line), span check, report on stdout, tempcal written atomically.
 // Returns an exit code; *fit gets the result when there is one (also when refused).
 int write_tempcal_fit(const calib::Calibrator& cal, const FitCommon& o, bool two_point,
-                      const std::string& source, calib::FitResult* fit);
+                      const std::string& source, calib::FitResult* out);
 
 }  // namespace att::ctl

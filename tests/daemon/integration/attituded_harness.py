@@ -116,6 +116,16 @@ class Daemon:
             if time.monotonic() > end:
                 raise RuntimeError("attituded did not create its socket:\n" + self.log_text())
             time.sleep(0.02)
+        # Serve the tests a daemon that has its first sample ("get" answers ERROR
+        # "no attitude yet" before it).
+        while time.monotonic() < end:
+            c = Client(self.sock)
+            c.send({"cmd": "get"})
+            first = c.next()
+            c.close()
+            if first["class"] == "ATTITUDE":
+                break
+            time.sleep(0.02)
 
     def write_config(self, sim='scenario = "rest"', rate_hz=200, filter="", tempcal="", socket_extra="",
                      max_clients=32):

@@ -60,9 +60,11 @@ class Basics(DaemonTest):
         self.assertAlmostEqual(a["pitch"], -10.0, delta=0.5)
         self.assertAlmostEqual(a["temp"], 25.0, delta=0.1)
         # FRD specific force of a body at roll 20, pitch -10: (sin p, -sin r cos p, -cos r cos p).
+        # One sample: the sim's accel noise, 0.0004 g/rtHz read at 200 Hz, is
+        # sigma = 0.0004 * sqrt(200) = 0.0057 g per axis; 0.025 g is 4.4 sigma.
         r, p = math.radians(20), math.radians(-10)
         for got, want in zip(a["accel"], (math.sin(p), -math.sin(r) * math.cos(p), -math.cos(r) * math.cos(p))):
-            self.assertAlmostEqual(got, want, delta=0.01)
+            self.assertAlmostEqual(got, want, delta=0.025)
         self.assertIn("yaw_unreferenced", a["flags"])
         self.assertIn("no_tempcal", a["flags"])
         self.assertAlmostEqual(a["dt"], 0.005, delta=0.001)
