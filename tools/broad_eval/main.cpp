@@ -41,7 +41,8 @@ int main(int argc, char** argv) {
       {"rectangle", att::Integration::rectangle},
       {"trapezoid", att::Integration::trapezoid},
       {"interval", att::Integration::interval}};
-  att::Integration integration = att::FilterParams{}.integration;
+  const att::FilterParams defaults;
+  att::Integration integration = defaults.integration;
   std::string ref_path;
   std::vector<std::string> files;
   app.add_option("--mode", mode, "Filter mode")->check(CLI::IsMember({"paper", "complementary"}));
