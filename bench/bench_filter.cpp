@@ -50,7 +50,8 @@ void filter_update(benchmark::State& state, att::FilterMode mode, att::Integrati
   p.mode = mode;
   p.integration = integ;
   att::Filter f(p);
-  run(state, [&](const att::ImuSample& s) { return f.update(s); }, jitter_s);
+  run(
+      state, [&](const att::ImuSample& s) { return f.update(s); }, jitter_s);
 }
 
 void BM_FilterPaperRectangle(benchmark::State& state) {
@@ -93,7 +94,8 @@ void BM_PipelineStep(benchmark::State& state) {
   att::PipelineParams params;  // default mounting, complementary filter
   params.tempcal = cubic_tempcal();
   att::Pipeline pipeline(params);
-  run(state, [&](const att::ImuSample& s) { return pipeline.step(s); }, 0.0);
+  run(
+      state, [&](const att::ImuSample& s) { return pipeline.step(s); }, 0.0);
 }
 
 BENCHMARK(BM_FilterPaperRectangle);

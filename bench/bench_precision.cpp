@@ -74,7 +74,8 @@ void BM_HotPath(benchmark::State& state) {
   HotPath<T> f;
   std::size_t i = 0;
   for (auto _ : state) {
-    const T dt = T(0.005 + 50e-6 * (static_cast<double>(i % 7) / 3.0 - 1.0));  // jittered, as measured
+    const T dt =
+        T(0.005 + 50e-6 * (static_cast<double>(i % 7) / 3.0 - 1.0));  // jittered, as measured
     benchmark::DoNotOptimize(f.step(gyro[i & 1023], accel[i & 1023], dt));
     ++i;
   }

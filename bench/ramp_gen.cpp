@@ -37,14 +37,15 @@ struct RampParams {
   double z_slope_mdps_per_c = 10.0;  // our Z line: -0.3 deg/s at 0 degC to +0.7 at 100 degC
   double z_offset_mdps = -300.0;
   double gyro_noise_dps_rthz = 0.005;
-  double rate_hz = 200.0;            // read rate (the daemon's default loop rate), Hz
+  double rate_hz = 200.0;  // read rate (the daemon's default loop rate), Hz
   std::uint64_t seed = 1;
-  int fit_order = 1;                 // the bias is a line, so a line is fitted
+  int fit_order = 1;  // the bias is a line, so a line is fitted
 };
 
 int usage() {
-  std::fprintf(stderr,
-               "usage: ramp_gen OUT_DIR [--rate HZ] [--z-slope MDPS_PER_C] [--z-offset MDPS] [--seed N]\n");
+  std::fprintf(
+      stderr,
+      "usage: ramp_gen OUT_DIR [--rate HZ] [--z-slope MDPS_PER_C] [--z-offset MDPS] [--seed N]\n");
   return 2;
 }
 
@@ -57,11 +58,16 @@ int main(int argc, char** argv) {
   for (int i = 2; i < argc; i += 2) {
     if (i + 1 >= argc) return usage();
     const double v = std::strtod(argv[i + 1], nullptr);
-    if (!std::strcmp(argv[i], "--rate")) p.rate_hz = v;
-    else if (!std::strcmp(argv[i], "--z-slope")) p.z_slope_mdps_per_c = v;
-    else if (!std::strcmp(argv[i], "--z-offset")) p.z_offset_mdps = v;
-    else if (!std::strcmp(argv[i], "--seed")) p.seed = static_cast<std::uint64_t>(v);
-    else return usage();
+    if (!std::strcmp(argv[i], "--rate"))
+      p.rate_hz = v;
+    else if (!std::strcmp(argv[i], "--z-slope"))
+      p.z_slope_mdps_per_c = v;
+    else if (!std::strcmp(argv[i], "--z-offset"))
+      p.z_offset_mdps = v;
+    else if (!std::strcmp(argv[i], "--seed"))
+      p.seed = static_cast<std::uint64_t>(v);
+    else
+      return usage();
   }
   if (!(p.rate_hz > 0.0 && p.rate_hz <= 1000.0)) return usage();
 
@@ -77,8 +83,8 @@ int main(int argc, char** argv) {
   att::sim::Mpu6050Sim chip(clock, sc);
   att::Mpu6050 driver(chip, clock, att::Mpu6050Config{});
   if (!driver.init()) {
-    std::fprintf(stderr, "ramp_gen: driver init: %.*s\n", static_cast<int>(driver.last_error().size()),
-                 driver.last_error().data());
+    std::fprintf(stderr, "ramp_gen: driver init: %.*s\n",
+                 static_cast<int>(driver.last_error().size()), driver.last_error().data());
     return 1;
   }
   // The ramp starts when the driver is ready (init sleeps ~0.2 s on the clock):
@@ -129,24 +135,30 @@ int main(int argc, char** argv) {
       return 1;
     }
     cal.gyro[static_cast<std::size_t>(a)] = att::AxisTempcal{fit->poly, fit->t_min_c, fit->t_max_c};
-    cal_ext.gyro[static_cast<std::size_t>(a)] = att::AxisTempcal{fit->poly, fit->t_min_c, p.temp_end_c};
-    std::printf("axis %c: fit b(T) = %.6f + %.8f T deg/s over [%.2f, %.2f] degC (residual rms %.4f deg/s);"
-                " truth %.6f + %.8f T\n",
-                "xyz"[a], fit->poly[0], fit->poly.size() > 1 ? fit->poly[1] : 0.0, fit->t_min_c,
-                fit->t_max_c, fit->residual_rms, 1e-3 * sc.gyro_bias[static_cast<std::size_t>(a)].offset_mdps,
-                1e-3 * sc.gyro_bias[static_cast<std::size_t>(a)].slope_mdps_per_c);
+    cal_ext.gyro[static_cast<std::size_t>(a)] =
+        att::AxisTempcal{fit->poly, fit->t_min_c, p.temp_end_c};
+    std::printf(
+        "axis %c: fit b(T) = %.6f + %.8f T deg/s over [%.2f, %.2f] degC (residual rms %.4f deg/s);"
+        " truth %.6f + %.8f T\n",
+        "xyz"[a], fit -> poly[0], fit -> poly.size() > 1 ? fit->poly[1] : 0.0, fit->t_min_c,
+        fit->t_max_c, fit->residual_rms,
+        1e-3 * sc.gyro_bias[static_cast<std::size_t>(a)].offset_mdps,
+        1e-3 * sc.gyro_bias[static_cast<std::size_t>(a)].slope_mdps_per_c);
   }
   std::string err;
-  if (!att::write_file_atomic(out_dir + "/tempcal.toml",
-                              att::format_tempcal(cal, "ramp_gen: lines fitted to the first half of the ramp"),
-                              &err) ||
-      !att::write_file_atomic(out_dir + "/tempcal-extended.toml",
-                              att::format_tempcal(cal_ext, "ramp_gen: the same lines, range extended to the ramp's end"),
-                              &err)) {
+  if (!att::write_file_atomic(
+          out_dir + "/tempcal.toml",
+          att::format_tempcal(cal, "ramp_gen: lines fitted to the first half of the ramp"), &err) ||
+      !att::write_file_atomic(
+          out_dir + "/tempcal-extended.toml",
+          att::format_tempcal(cal_ext,
+                              "ramp_gen: the same lines, range extended to the ramp's end"),
+          &err)) {
     std::fprintf(stderr, "ramp_gen: %s\n", err.c_str());
     return 1;
   }
-  std::printf("%s: %ld samples at %g Hz, %.1f s, %g -> %g degC; tilt (%g, %g) deg\n", raw_path.c_str(),
-              written, p.rate_hz, duration_s, p.temp_start_c, p.temp_end_c, p.roll_deg, p.pitch_deg);
+  std::printf("%s: %ld samples at %g Hz, %.1f s, %g -> %g degC; tilt (%g, %g) deg\n",
+              raw_path.c_str(), written, p.rate_hz, duration_s, p.temp_start_c, p.temp_end_c,
+              p.roll_deg, p.pitch_deg);
   return 0;
 }

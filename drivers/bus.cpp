@@ -34,11 +34,10 @@ std::size_t BusError::format(char* buf, std::size_t n) const {
   int written = 0;
   if (op == Op::write) {
     written = std::snprintf(buf, n, "write 0x%02X to 0x%02X on %s addr 0x%02X: %s%s%s%s", value,
-                        reg, device, address, err, sep, det, end);
+                            reg, device, address, err, sep, det, end);
   } else {
     written = std::snprintf(buf, n, "read %u bytes at 0x%02X from %s addr 0x%02X: %s%s%s%s",
-                        static_cast<unsigned>(len), reg, device, address, err, sep,
-                        det, end);
+                            static_cast<unsigned>(len), reg, device, address, err, sep, det, end);
   }
   return written < 0 ? 0 : static_cast<std::size_t>(written);
 }

@@ -14,14 +14,14 @@ namespace att {
 struct BusError {
   enum class Op : std::uint8_t { none, read, write };
 
-  int errno_value = 0;          // 0: success; otherwise a positive errno (EIO, ENXIO, ...)
+  int errno_value = 0;  // 0: success; otherwise a positive errno (EIO, ENXIO, ...)
   Op op = Op::none;
-  std::uint8_t reg = 0;         // first register of the transfer
-  std::uint8_t value = 0;       // byte written (write only)
-  std::uint16_t len = 0;        // bytes requested (read only)
-  std::uint16_t address = 0;    // 7-bit I2C address
-  const char* device = "";      // bus device, owned by the Bus (valid while it lives)
-  const char* detail = nullptr; // static extra text ("short read", ...), or null
+  std::uint8_t reg = 0;          // first register of the transfer
+  std::uint8_t value = 0;        // byte written (write only)
+  std::uint16_t len = 0;         // bytes requested (read only)
+  std::uint16_t address = 0;     // 7-bit I2C address
+  const char* device = "";       // bus device, owned by the Bus (valid while it lives)
+  const char* detail = nullptr;  // static extra text ("short read", ...), or null
 
   // A failed transfer; len is the read length (1 for a write).
   static BusError failure(Op op, std::uint8_t reg, std::size_t len, std::uint8_t value,

@@ -25,8 +25,7 @@ constexpr std::size_t kSmbusBlockMax = I2C_SMBUS_BLOCK_MAX;  // 32 bytes
 
 }  // namespace
 
-std::unique_ptr<LinuxI2cBus> LinuxI2cBus::open(const LinuxI2cParams& params,
-                                               std::string* error) {
+std::unique_ptr<LinuxI2cBus> LinuxI2cBus::open(const LinuxI2cParams& params, std::string* error) {
   int fd = ::open(params.device.c_str(), O_RDWR | O_CLOEXEC);
   if (fd < 0) {
     if (error) *error = errno_message("open", params.device, errno);
@@ -84,8 +83,8 @@ LinuxI2cBus::LinuxI2cBus(int fd, const LinuxI2cParams& params, unsigned long fun
 
 LinuxI2cBus::~LinuxI2cBus() { ::close(fd_); }
 
-BusError LinuxI2cBus::fail(BusError::Op op, std::uint8_t reg, std::size_t len,
-                           std::uint8_t value, int errno_value, const char* detail) const {
+BusError LinuxI2cBus::fail(BusError::Op op, std::uint8_t reg, std::size_t len, std::uint8_t value,
+                           int errno_value, const char* detail) const {
   return BusError::failure(op, reg, len, value, address_, device_.c_str(), errno_value, detail);
 }
 

@@ -43,8 +43,8 @@ double Mpu6050::sample_rate_hz() const {
 }
 
 void Mpu6050::set_error(const char* fmt, ...) {
-  int n = std::snprintf(last_error_, sizeof last_error_, "%s (%s): ",
-                        config_.device_name.c_str(), bus_.describe());
+  int n = std::snprintf(last_error_, sizeof last_error_, "%s (%s): ", config_.device_name.c_str(),
+                        bus_.describe());
   std::size_t off = n < 0 ? 0 : std::min(static_cast<std::size_t>(n), sizeof last_error_ - 1);
   va_list ap;
   va_start(ap, fmt);
@@ -87,9 +87,7 @@ bool Mpu6050::build_table() {
               config_.stuck_after);
     return false;
   }
-  auto fs = [](std::uint8_t sel) {
-    return static_cast<std::uint8_t>(sel << mpu6050::kFsSelShift);
-  };
+  auto fs = [](std::uint8_t sel) { return static_cast<std::uint8_t>(sel << mpu6050::kFsSelShift); };
   const Mpu6050ConfigEntry entries[] = {
       {Register::PWR_MGMT_1, static_cast<std::uint8_t>(mpu6050::Clksel::pll_gyro_x)},
       {Register::PWR_MGMT_2, 0x00},  // all six axes on
@@ -168,13 +166,10 @@ Mpu6050::Step Mpu6050::step(double now_s) {
       if (now_s < deadline_s_) return Step::wait;
       state_ = State::configure;
       [[fallthrough]];
-    case State::configure:
-      return step_configure();
-    case State::verify:
-      return step_verify();
+    case State::configure: return step_configure();
+    case State::verify: return step_verify();
     case State::stopped:
-    case State::running:
-      break;
+    case State::running: break;
   }
   return Step::done;
 }
@@ -205,8 +200,8 @@ Mpu6050::Step Mpu6050::step_configure() {
     char accepted[128] = {};
     std::size_t off = 0;
     for (std::uint8_t w : config_.whoami) {
-      int n = std::snprintf(accepted + off, sizeof accepted - off, "%s0x%02X",
-                            off == 0 ? "" : ", ", w);
+      int n =
+          std::snprintf(accepted + off, sizeof accepted - off, "%s0x%02X", off == 0 ? "" : ", ", w);
       if (n < 0 || static_cast<std::size_t>(n) >= sizeof accepted - off) break;
       off += static_cast<std::size_t>(n);
     }

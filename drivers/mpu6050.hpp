@@ -40,16 +40,16 @@ struct Mpu6050Config {
   std::string device_name = "mpu6050";  // first word of every message
   GyroRange gyro_range = GyroRange::dps2000;
   AccelRange accel_range = AccelRange::g8;
-  int dlpf_hz = 44;                     // accel bandwidth: 260/184/94/44/21/10/5 Hz
-  int sample_rate_div = 0;              // SMPLRT_DIV 0..255: rate = 1 kHz / (1 + div)
-                                        // (8 kHz base when dlpf_hz = 260)
+  int dlpf_hz = 44;         // accel bandwidth: 260/184/94/44/21/10/5 Hz
+  int sample_rate_div = 0;  // SMPLRT_DIV 0..255: rate = 1 kHz / (1 + div)
+                            // (8 kHz base when dlpf_hz = 260)
   std::vector<std::uint8_t> whoami = {mpu6050::kWhoAmIDefault};  // accepted WHO_AM_I
-  int fault_after = 5;                  // consecutive failed reads before sensor_fault
-  int stuck_after = 50;                 // identical 14-byte bursts in a row for stuck_data
-  double reset_wait_s = 0.1;            // after DEVICE_RESET, s (datasheet: 100 ms)
+  int fault_after = 5;                    // consecutive failed reads before sensor_fault
+  int stuck_after = 50;                   // identical 14-byte bursts in a row for stuck_data
+  double reset_wait_s = 0.1;              // after DEVICE_RESET, s (datasheet: 100 ms)
   double signal_path_reset_wait_s = 0.1;  // after SIGNAL_PATH_RESET, s
-  double backoff_initial_s = 0.01;      // first wait after a failed re-init attempt, s
-  double backoff_max_s = 1.0;           // the wait doubles up to this, s
+  double backoff_initial_s = 0.01;        // first wait after a failed re-init attempt, s
+  double backoff_max_s = 1.0;             // the wait doubles up to this, s
 };
 
 // One entry of the configuration table: the whole register is written and verified.
@@ -120,9 +120,7 @@ class Mpu6050 {
   // Last error text (init failure, bus error, mismatch); empty when none yet.
   std::string_view last_error() const { return std::string_view(last_error_); }
   const Mpu6050Config& config() const { return config_; }
-  std::span<const Mpu6050ConfigEntry> config_table() const {
-    return {table_.data(), table_size_};
-  }
+  std::span<const Mpu6050ConfigEntry> config_table() const { return {table_.data(), table_size_}; }
   SensorScale scale() const { return {config_.accel_range, config_.gyro_range}; }
   double sample_rate_hz() const;  // output data rate the chip is configured for, Hz
 
@@ -151,8 +149,8 @@ class Mpu6050 {
   std::size_t table_size_ = 0;
 
   State state_ = State::stopped;
-  bool blocking_ = false;      // inside init(): failures stop instead of backing off
-  double deadline_s_ = 0.0;    // end of the current wait (reset_wait, signal_path_wait)
+  bool blocking_ = false;    // inside init(): failures stop instead of backing off
+  double deadline_s_ = 0.0;  // end of the current wait (reset_wait, signal_path_wait)
   double next_attempt_s_ = 0.0;
   double backoff_s_ = 0.0;
   std::size_t check_index_ = 0;

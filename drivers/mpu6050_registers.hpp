@@ -8,7 +8,7 @@
 
 namespace att::mpu6050 {
 
-inline constexpr std::uint8_t kWhoAmIDefault = 0x68;  // WHO_AM_I of a genuine MPU-6050
+inline constexpr std::uint8_t kWhoAmIDefault = 0x68;   // WHO_AM_I of a genuine MPU-6050
 inline constexpr std::uint8_t kI2cAddressLow = 0x68;   // AD0 low
 inline constexpr std::uint8_t kI2cAddressHigh = 0x69;  // AD0 high
 inline constexpr std::size_t kRegisterCount = 128;     // register file 0x00..0x7F

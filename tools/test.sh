@@ -6,7 +6,7 @@
 #               the VM end-to-end test (i2c-stub + vcan on a real kernel under QEMU)
 #   sanitizers  unit and integration tests under ASan+UBSan, threaded parts under TSan
 #   fuzz        libFuzzer on every parser of outside input, ATT_FUZZ_SECONDS each (60)
-#   static      clang-tidy and cppcheck (the clang-format check waits for a formatted tree)
+#   static      clang-tidy, cppcheck and clang-format
 #   package     the amd64 .deb: lintian, install, check, purge
 #   cross       arm64 cross-build, its tests under qemu-user, numerics against x86-64
 #               (armhf too with ATT_CROSS=all)
@@ -29,7 +29,7 @@ stage_main() {
 }
 stage_sanitizers() { bash tools/ci/sanitizers.sh all; }
 stage_fuzz() { bash tools/ci/fuzz.sh "${ATT_FUZZ_SECONDS:-60}"; }
-stage_static() { bash tools/ci/static-analysis.sh; }  # --format once the tree is formatted
+stage_static() { bash tools/ci/static-analysis.sh --format; }
 stage_package() { bash tools/ci/package.sh; }
 stage_cross() { bash tools/ci/cross.sh "${ATT_CROSS:-arm64}"; }
 

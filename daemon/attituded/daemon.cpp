@@ -100,7 +100,7 @@ json pipeline_json(const LoopStats& s) {
 
 // Tempcal state as loaded: what the daemon compensates with.
 struct TempcalState {
-  std::string file;   // resolved path, "" = none configured
+  std::string file;  // resolved path, "" = none configured
   bool loaded = false;
   std::string error;  // why the configured file is not in use
 };
@@ -214,7 +214,8 @@ bool Daemon::setup(std::string* error) {
     log::write(log::err, "tempcal: %s; running WITHOUT drift compensation (flag tempcal_invalid)",
                tempcal.error.c_str());
   else if (!tempcal.loaded)
-    log::write(log::warning, "no tempcal file configured: gyro drift is not compensated (flag no_tempcal)");
+    log::write(log::warning,
+               "no tempcal file configured: gyro drift is not compensated (flag no_tempcal)");
   else
     log::write(log::info, "tempcal: %s", tempcal.file.c_str());
   pipeline = std::make_unique<Pipeline>(params);
@@ -279,7 +280,8 @@ bool Daemon::setup(std::string* error) {
       return false;
     }
     server->add_stats_section("loop", [this] { return loop_json(loop->stats()); });
-    server->add_stats_section("sensor", [this] { return sensor_json(loop->stats(), cfg.sensor.driver); });
+    server->add_stats_section("sensor",
+                              [this] { return sensor_json(loop->stats(), cfg.sensor.driver); });
     server->add_stats_section("pipeline", [this] { return pipeline_json(loop->stats()); });
     server->add_stats_section("tempcal", [this] {
       return json{{"file", tempcal.file}, {"loaded", tempcal.loaded}, {"error", tempcal.error}};
@@ -340,13 +342,12 @@ void Daemon::periodic(double now) {
     next_status_s = now + 5.0;
     const LoopStats s = loop->stats();
     char status[256];
-    std::snprintf(status, sizeof status,
-                  "STATUS=%s, %llu samples, %llu overruns, %llu sensor errors%s",
-                  state_name(static_cast<Mpu6050::State>(s.sensor_state)).data(),
-                  static_cast<unsigned long long>(s.samples),
-                  static_cast<unsigned long long>(s.overruns),
-                  static_cast<unsigned long long>(s.sensor_errors),
-                  tempcal.loaded ? "" : ", no drift compensation");
+    std::snprintf(
+        status, sizeof status, "STATUS=%s, %llu samples, %llu overruns, %llu sensor errors%s",
+        state_name(static_cast<Mpu6050::State>(s.sensor_state)).data(),
+        static_cast<unsigned long long>(s.samples), static_cast<unsigned long long>(s.overruns),
+        static_cast<unsigned long long>(s.sensor_errors),
+        tempcal.loaded ? "" : ", no drift compensation");
     sd_notify(0, status);
   }
 }
@@ -400,7 +401,8 @@ void Daemon::shutdown() {
   if (loop) delete loop->take_retired();
   const LoopStats s = loop ? loop->stats() : LoopStats{};
   log::write(log::info, "stopped after %llu samples, %llu overruns, %llu sensor errors",
-             static_cast<unsigned long long>(s.samples), static_cast<unsigned long long>(s.overruns),
+             static_cast<unsigned long long>(s.samples),
+             static_cast<unsigned long long>(s.overruns),
              static_cast<unsigned long long>(s.sensor_errors));
 }
 

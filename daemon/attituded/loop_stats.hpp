@@ -62,20 +62,20 @@ struct RunningStats {
 };
 
 struct LoopStats {
-  std::uint64_t ticks = 0;           // wake-ups
-  std::uint64_t overruns = 0;        // whole periods missed (late wake-ups, re-aligned)
-  std::uint64_t late_wakeups = 0;    // wake-ups late by a period or more
-  std::uint64_t samples = 0;         // sensor samples read
-  std::uint64_t sensor_errors = 0;   // ticks without a sample (bus error, re-init)
-  std::uint64_t reloads = 0;         // parameter sets taken over from the I/O thread
-  std::uint64_t raw_ring_full = 0;   // snapshots the I/O side had no room for
-  LatencyHistogram latency;          // wake-up latency after the absolute deadline
-  RunningStats dt_s;                 // filter dt of accepted samples, s
-  Mpu6050Counters sensor;            // driver counters
+  std::uint64_t ticks = 0;          // wake-ups
+  std::uint64_t overruns = 0;       // whole periods missed (late wake-ups, re-aligned)
+  std::uint64_t late_wakeups = 0;   // wake-ups late by a period or more
+  std::uint64_t samples = 0;        // sensor samples read
+  std::uint64_t sensor_errors = 0;  // ticks without a sample (bus error, re-init)
+  std::uint64_t reloads = 0;        // parameter sets taken over from the I/O thread
+  std::uint64_t raw_ring_full = 0;  // snapshots the I/O side had no room for
+  LatencyHistogram latency;         // wake-up latency after the absolute deadline
+  RunningStats dt_s;                // filter dt of accepted samples, s
+  Mpu6050Counters sensor;           // driver counters
   std::uint32_t sensor_flags = 0;
-  std::uint8_t sensor_state = 0;     // Mpu6050::State
+  std::uint8_t sensor_state = 0;  // Mpu6050::State
   PipelineCounters pipeline;
-  double rate_hz = 0.0;              // configured
+  double rate_hz = 0.0;  // configured
 };
 
 }  // namespace att

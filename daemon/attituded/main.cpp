@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
   std::string config_path = "/etc/attituded/attituded.toml";
   bool check = false;
   app.add_option("--config,-c", config_path, "configuration file")->capture_default_str();
-  app.add_flag("--check-config", check, "validate the configuration (and its tempcal file), then exit 0 or 1");
+  app.add_flag("--check-config", check,
+               "validate the configuration (and its tempcal file), then exit 0 or 1");
   app.set_version_flag("--version", "attituded " ATT_VERSION);
   CLI11_PARSE(app, argc, argv);
 

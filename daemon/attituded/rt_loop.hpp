@@ -2,14 +2,14 @@
 // The real-time loop: one dedicated thread, periodic absolute-time wake-ups, sensor
 // read, pipeline step, publication. Inside the loop: no allocation, no blocking I/O
 // but the sensor read, no lock shared with the I/O side, no logging.
+#include <pthread.h>
 #include <atomic>
 #include <cstdint>
-#include <pthread.h>
 #include <string>
 
 #include "attitude/pipeline.hpp"
-#include "loop_stats.hpp"
 #include "drivers/mpu6050.hpp"
+#include "loop_stats.hpp"
 #include "snapshot.hpp"
 
 namespace att {
@@ -23,18 +23,18 @@ inline constexpr std::size_t kLoopStackBytes = 256 * 1024;
 #endif
 
 struct LoopParams {
-  double rate_hz = 200.0;  // wake-ups per second
-  int priority = 50;       // SCHED_FIFO priority; 0 = keep the inherited policy
-  int cpu = -1;            // affinity, -1 = none
+  double rate_hz = 200.0;                     // wake-ups per second
+  int priority = 50;                          // SCHED_FIFO priority; 0 = keep the inherited policy
+  int cpu = -1;                               // affinity, -1 = none
   std::size_t stack_bytes = kLoopStackBytes;  // loop thread stack, locked and pre-faulted
 };
 
 // What the thread could and could not get (privileges), reported by the I/O side.
 struct LoopSetup {
-  bool sched_fifo = false;   // running SCHED_FIFO (set or inherited)
-  int sched_errno = 0;       // pthread_setschedparam failure, 0 = none / not asked
+  bool sched_fifo = false;  // running SCHED_FIFO (set or inherited)
+  int sched_errno = 0;      // pthread_setschedparam failure, 0 = none / not asked
   int affinity_errno = 0;
-  int priority = 0;          // effective priority
+  int priority = 0;  // effective priority
 };
 
 class RtLoop {

@@ -25,10 +25,10 @@ class SinceStartClock final : public Clock {
 };
 
 struct SensorStack {
-  MonotonicClock clock;                      // driver timestamps: CLOCK_MONOTONIC
+  MonotonicClock clock;  // driver timestamps: CLOCK_MONOTONIC
   std::unique_ptr<SinceStartClock> sim_clock;
   std::unique_ptr<Bus> bus;
-  sim::Mpu6050Sim* sim = nullptr;            // set when driver = "sim"
+  sim::Mpu6050Sim* sim = nullptr;  // set when driver = "sim"
   std::unique_ptr<Mpu6050> driver;
 };
 

@@ -1,10 +1,10 @@
 #include "config.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <sstream>
-#include <algorithm>
 
 #include "toml_reader.hpp"
 
@@ -84,7 +84,8 @@ void read_sim_faults(TomlSection s, SimFaults* f) {
 
 void read_sim(TomlSection s, SimConfig* c) {
   s.get_string("scenario", &c->scenario, {"rest", "tilt", "ramp", "replay"});
-  if (s.get_string("replay_file", &c->replay_file)) check_file_path(s, "replay_file", c->replay_file);
+  if (s.get_string("replay_file", &c->replay_file))
+    check_file_path(s, "replay_file", c->replay_file);
   s.get_double("roll_deg", -180, 180, &c->roll_deg);
   s.get_double("pitch_deg", -90, 90, &c->pitch_deg);
   s.get_double("tilt_amplitude_deg", 0, 90, &c->tilt_amplitude_deg);
@@ -111,20 +112,25 @@ void read_sensor(TomlSection s, SensorConfig* c) {
   if (s.get_int("address", 0x68, 0x69, &addr)) c->address = static_cast<int>(addr);
   long long g = static_cast<int>(c->gyro_range);
   if (s.get_int("gyro_range_dps", 250, 2000, &g)) {
-    if (auto r = gyro_range_from_dps(static_cast<int>(g))) c->gyro_range = *r;
-    else s.error(s.node("gyro_range_dps"), "gyro_range_dps", "must be 250, 500, 1000 or 2000");
+    if (auto r = gyro_range_from_dps(static_cast<int>(g)))
+      c->gyro_range = *r;
+    else
+      s.error(s.node("gyro_range_dps"), "gyro_range_dps", "must be 250, 500, 1000 or 2000");
   }
   long long a = static_cast<int>(c->accel_range);
   if (s.get_int("accel_range_g", 2, 16, &a)) {
-    if (auto r = accel_range_from_g(static_cast<int>(a))) c->accel_range = *r;
-    else s.error(s.node("accel_range_g"), "accel_range_g", "must be 2, 4, 8 or 16");
+    if (auto r = accel_range_from_g(static_cast<int>(a)))
+      c->accel_range = *r;
+    else
+      s.error(s.node("accel_range_g"), "accel_range_g", "must be 2, 4, 8 or 16");
   }
   long long d = c->dlpf_hz;
   if (s.get_int("dlpf_hz", 5, 260, &d)) {
     static constexpr int kDlpf[] = {260, 184, 94, 44, 21, 10, 5};
     if (std::find(std::begin(kDlpf), std::end(kDlpf), d) != std::end(kDlpf))
       c->dlpf_hz = static_cast<int>(d);
-    else s.error(s.node("dlpf_hz"), "dlpf_hz", "must be 260, 184, 94, 44, 21, 10 or 5");
+    else
+      s.error(s.node("dlpf_hz"), "dlpf_hz", "must be 260, 184, 94, 44, 21, 10 or 5");
   }
   get_int_as(s, "sample_rate_div", 0, 255, &c->sample_rate_div);
   read_rotation(s, c);
@@ -160,8 +166,7 @@ void read_filter(TomlSection s, FilterParams* f) {
   double k = 0.0;
   const bool has_k = s.get_double("k", 1e-9, 1.0 - 1e-9, &k);
   const bool has_tau = s.get_double("tau_s", 1e-3, 1e4, &f->tau_s);
-  if (has_k && has_tau)
-    s.error(s.node("k"), "k", "give either k or tau_s, not both");
+  if (has_k && has_tau) s.error(s.node("k"), "k", "give either k or tau_s, not both");
   if (has_k) f->k = k;
   s.get_double("accel_reject_g", 0.0, 16.0, &f->accel_reject_g);
   s.get_double("dt_max_s", 1e-4, 10.0, &f->dt_max_s);

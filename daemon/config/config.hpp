@@ -26,51 +26,51 @@ struct SimFaults {
 
 struct SimConfig {
   // Scenario of the simulated MPU-6050 (sensor.driver = "sim"), see [sensor.sim].
-  std::string scenario = "tilt";   // "rest", "tilt" (slow scripted tilt), "ramp", "replay"
-  std::string replay_file;         // raw CSV in the replay format, for scenario "replay"
-  double roll_deg = 0.0;           // static attitude for "rest"/"ramp", deg
+  std::string scenario = "tilt";  // "rest", "tilt" (slow scripted tilt), "ramp", "replay"
+  std::string replay_file;        // raw CSV in the replay format, for scenario "replay"
+  double roll_deg = 0.0;          // static attitude for "rest"/"ramp", deg
   double pitch_deg = 0.0;
-  double tilt_amplitude_deg = 30.0;  // "tilt": amplitude of the slow roll/pitch sine, deg
-  double tilt_period_s = 20.0;       // "tilt": period, s
-  double temp_start_c = 25.0;        // temperature profile: linear ramp from start ...
-  double temp_rate_c_per_s = 0.0;    // ... at this rate, degC/s ...
-  double temp_end_c = 25.0;          // ... until it reaches end
-  bool seed_bias = true;             // gyro bias on X/Y from the seed's lines
+  double tilt_amplitude_deg = 30.0;    // "tilt": amplitude of the slow roll/pitch sine, deg
+  double tilt_period_s = 20.0;         // "tilt": period, s
+  double temp_start_c = 25.0;          // temperature profile: linear ramp from start ...
+  double temp_rate_c_per_s = 0.0;      // ... at this rate, degC/s ...
+  double temp_end_c = 25.0;            // ... until it reaches end
+  bool seed_bias = true;               // gyro bias on X/Y from the seed's lines
   double gyro_noise_dps_rthz = 0.005;  // gyro noise density, deg/s/sqrt(Hz)
   double accel_noise_g_rthz = 0.0004;  // accel noise density, g/sqrt(Hz)
-  std::uint64_t seed = 1;            // noise RNG seed
+  std::uint64_t seed = 1;              // noise RNG seed
   SimFaults faults;
 };
 
 struct SensorConfig {
-  std::string driver = "mpu6050";   // "mpu6050" or "sim"
+  std::string driver = "mpu6050";  // "mpu6050" or "sim"
   std::string device = "/dev/i2c-1";
-  int address = 0x68;               // 0x68 or 0x69
+  int address = 0x68;  // 0x68 or 0x69
   GyroRange gyro_range = GyroRange::dps2000;
   AccelRange accel_range = AccelRange::g8;
-  int dlpf_hz = 44;                 // 260/184/94/44/21/10/5
-  int sample_rate_div = 0;          // SMPLRT_DIV, 0..255
-  std::vector<int> whoami = {0x68}; // accepted WHO_AM_I values
-  std::string rotation = "roll180"; // mounting, by name or as a 3x3 matrix in the file
-  Mounting mounting;                // chip -> body rotation built from `rotation`
-  Vec3 accel_sign = Vec3::Ones();   // per-axis sign applied to chip accel (+1/-1)
-  Vec3 gyro_sign = Vec3::Ones();    // per-axis sign applied to chip gyro (+1/-1)
-  int fault_after = 5;              // consecutive failed reads before sensor_fault
-  int stuck_after = 50;             // identical bursts before stuck_data
+  int dlpf_hz = 44;                  // 260/184/94/44/21/10/5
+  int sample_rate_div = 0;           // SMPLRT_DIV, 0..255
+  std::vector<int> whoami = {0x68};  // accepted WHO_AM_I values
+  std::string rotation = "roll180";  // mounting, by name or as a 3x3 matrix in the file
+  Mounting mounting;                 // chip -> body rotation built from `rotation`
+  Vec3 accel_sign = Vec3::Ones();    // per-axis sign applied to chip accel (+1/-1)
+  Vec3 gyro_sign = Vec3::Ones();     // per-axis sign applied to chip gyro (+1/-1)
+  int fault_after = 5;               // consecutive failed reads before sensor_fault
+  int stuck_after = 50;              // identical bursts before stuck_data
   SimConfig sim;
 };
 
 struct LoopConfig {
-  double rate_hz = 200.0;   // 1..1000
-  int priority = 50;        // SCHED_FIFO priority 1..99; 0 = inherit / do not change
-  int cpu = -1;             // CPU affinity, -1 = none
+  double rate_hz = 200.0;  // 1..1000
+  int priority = 50;       // SCHED_FIFO priority 1..99; 0 = inherit / do not change
+  int cpu = -1;            // CPU affinity, -1 = none
 };
 
 struct CanConfig {
   bool enabled = true;
   std::string interface = "can0";
-  std::uint32_t base_id = 0x100;   // standard 11-bit; messages at base_id + 0..2
-  double attitude_rate_hz = 100.0; // per-message rates, Hz (0 = off)
+  std::uint32_t base_id = 0x100;    // standard 11-bit; messages at base_id + 0..2
+  double attitude_rate_hz = 100.0;  // per-message rates, Hz (0 = off)
   double rates_rate_hz = 100.0;
   double accel_temp_rate_hz = 100.0;
 };

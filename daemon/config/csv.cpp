@@ -26,8 +26,7 @@ std::string parse_raw_csv_row(std::string_view row, ImuSample* out) {
     v[i] = std::strtod(s, &stop);
     if (stop == s || *stop != '\0' || errno == ERANGE)
       return "field " + std::to_string(i + 1) + " (\"" + field + "\") is not a number";
-    if (!std::isfinite(v[i]))
-      return "field " + std::to_string(i + 1) + " is not finite";
+    if (!std::isfinite(v[i])) return "field " + std::to_string(i + 1) + " is not finite";
     pos = end + 1;
   }
   out->t_s = v[0];
@@ -52,8 +51,10 @@ bool RawCsvReader::next(ImuSample* out) {
       }
     }
     if (c == EOF && buf_.empty()) {
-      if (std::ferror(in_)) error_ = name_ + ": read error: " + std::strerror(errno);
-      else if (!header_done_) error_ = name_ + ": empty input, expected header " + kRawCsvHeader;
+      if (std::ferror(in_))
+        error_ = name_ + ": read error: " + std::strerror(errno);
+      else if (!header_done_)
+        error_ = name_ + ": empty input, expected header " + kRawCsvHeader;
       return false;
     }
     ++line_;

@@ -76,7 +76,8 @@ std::optional<Tempcal> parse_tempcal(std::string_view text, const std::string& s
   top.finish();
   // A file with no axis compensates nothing: an error, not a silent "no tempcal".
   if (errs.messages().empty() && !cal.any())
-    errs.add(nullptr, "gyro", "no [gyro.x], [gyro.y] or [gyro.z] table: nothing to compensate with");
+    errs.add(nullptr, "gyro",
+             "no [gyro.x], [gyro.y] or [gyro.z] table: nothing to compensate with");
   if (!errs.messages().empty()) {
     if (error) {
       error->clear();
@@ -151,7 +152,8 @@ bool write_file_atomic(const std::string& path, const std::string& content, std:
     return false;
   };
   const auto slash = path.rfind('/');
-  const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+  const std::string dir =
+      slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
   std::string tmp = path + ".tmp.XXXXXX";
   const int fd = mkstemp(tmp.data());
   if (fd < 0) return fail("cannot create a temporary file beside " + path);

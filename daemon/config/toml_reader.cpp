@@ -73,8 +73,9 @@ bool TomlSection::get_int(const std::string& key, long long lo, long long hi, lo
   }
   const long long x = v->get();
   if (x < lo || x > hi) {
-    error(n, key, std::to_string(x) + " is out of range [" + std::to_string(lo) + ", " +
-                      std::to_string(hi) + "]");
+    error(n, key,
+          std::to_string(x) + " is out of range [" + std::to_string(lo) + ", " +
+              std::to_string(hi) + "]");
     return false;
   }
   *out = x;
@@ -120,8 +121,9 @@ bool TomlSection::get_int_list(const std::string& key, long long lo, long long h
   for (const auto& e : *arr) {
     const auto* i = e.as_integer();
     if (!i || i->get() < lo || i->get() > hi) {
-      error(&e, key, "elements must be integers in [" + std::to_string(lo) + ", " +
-                         std::to_string(hi) + "]");
+      error(
+          &e, key,
+          "elements must be integers in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
       return false;
     }
     v.push_back(i->get());
@@ -136,8 +138,9 @@ bool TomlSection::get_double_list(const std::string& key, double lo, double hi, 
   if (!n) return false;
   const auto* arr = n->as_array();
   if (!arr || arr->size() < min_n || arr->size() > max_n) {
-    error(n, key, "expected an array of " + std::to_string(min_n) +
-                      (min_n == max_n ? "" : " to " + std::to_string(max_n)) + " numbers");
+    error(n, key,
+          "expected an array of " + std::to_string(min_n) +
+              (min_n == max_n ? "" : " to " + std::to_string(max_n)) + " numbers");
     return false;
   }
   std::vector<double> v;

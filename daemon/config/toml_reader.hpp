@@ -35,7 +35,8 @@ class TomlSection {
   bool get_bool(const std::string& key, bool* out);
   bool get_int(const std::string& key, long long lo, long long hi, long long* out);
   bool get_double(const std::string& key, double lo, double hi, double* out);
-  bool get_int_list(const std::string& key, long long lo, long long hi, std::vector<long long>* out);
+  bool get_int_list(const std::string& key, long long lo, long long hi,
+                    std::vector<long long>* out);
   bool get_double_list(const std::string& key, double lo, double hi, std::size_t min_n,
                        std::size_t max_n, std::vector<double>* out);
   // Raw access for keys of several shapes; the key is marked known.

@@ -83,7 +83,8 @@ CanSender::CanSender(const CanSenderParams& params, LogFn log, CanSocketOps* ops
   }
   if (!can_base_id_valid(params_.base_id) && log_) {
     char text[96];
-    std::snprintf(text, sizeof text, "can: base_id 0x%X + 2 exceeds 11 bits; IDs are masked to 0x7FF",
+    std::snprintf(text, sizeof text,
+                  "can: base_id 0x%X + 2 exceeds 11 bits; IDs are masked to 0x7FF",
                   params_.base_id);
     log_(text);
   }

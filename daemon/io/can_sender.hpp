@@ -49,8 +49,8 @@ struct CanSenderCounters {
   std::uint64_t dropped_error = 0;    // any other send error
   std::uint64_t reopen_attempts = 0;  // open attempts, the first one included
   std::uint64_t open_failures = 0;
-  std::uint64_t went_down = 0;        // up -> down transitions after a successful open
-  int last_errno = 0;                 // of the last failure (open or send), 0 = none yet
+  std::uint64_t went_down = 0;  // up -> down transitions after a successful open
+  int last_errno = 0;           // of the last failure (open or send), 0 = none yet
 };
 
 // Socket calls, injected so tests can play faults (libcanard-style vtable).
@@ -102,8 +102,8 @@ class CanSender {
   LogFn log_;
   CanSocketOps* ops_;
   int fd_ = -1;
-  bool tried_ = false;         // first open attempted
-  bool warned_down_ = false;   // warning for the current down episode given
+  bool tried_ = false;        // first open attempted
+  bool warned_down_ = false;  // warning for the current down episode given
   double last_now_s_ = 0.0;
   double next_retry_s_ = 0.0;
   RateGate gates_[kCanMessageCount];

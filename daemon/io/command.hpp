@@ -12,8 +12,8 @@ enum class CommandKind { get, watch, raw, stats, reload };
 
 struct Command {
   CommandKind kind = CommandKind::get;
-  bool enable = true;              // watch / raw: "enable" (default true)
-  std::optional<double> rate_hz;   // watch / raw: "rate_hz" when given (> 0, finite), Hz
+  bool enable = true;             // watch / raw: "enable" (default true)
+  std::optional<double> rate_hz;  // watch / raw: "rate_hz" when given (> 0, finite), Hz
 };
 
 struct CommandError {

@@ -8,8 +8,10 @@ namespace att::io::dbc {
 namespace {
 
 std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r'))
+    s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
   return s;
 }
 
@@ -80,8 +82,8 @@ bool parse_signal(std::string_view line, Signal* s) {
   return parse_double(trim(rest.substr(lpar + 1, comma - lpar - 1)), &s->factor) &&
          parse_double(trim(rest.substr(comma + 1, rpar - comma - 1)), &s->offset) &&
          parse_double(trim(rest.substr(lbr + 1, bar2 - lbr - 1)), &s->min) &&
-         parse_double(trim(rest.substr(bar2 + 1, rbr - bar2 - 1)), &s->max) &&
-         s->length >= 1 && s->length <= 64;
+         parse_double(trim(rest.substr(bar2 + 1, rbr - bar2 - 1)), &s->max) && s->length >= 1 &&
+         s->length <= 64;
 }
 
 // "VAL_ 256 Status 1 "accel_rejected" 2 "yaw_unreferenced" ;"

@@ -16,10 +16,10 @@ namespace att::io::dbc {
 
 struct Signal {
   std::string name;
-  int start_bit = 0;        // as written in the DBC (Motorola: MSB position)
-  int length = 0;           // bits
+  int start_bit = 0;          // as written in the DBC (Motorola: MSB position)
+  int length = 0;             // bits
   bool little_endian = true;  // @1 Intel, @0 Motorola
-  bool is_signed = false;   // '-' signed (two's complement), '+' unsigned
+  bool is_signed = false;     // '-' signed (two's complement), '+' unsigned
   double factor = 1.0;
   double offset = 0.0;
   double min = 0.0;

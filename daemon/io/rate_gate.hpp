@@ -7,10 +7,10 @@
 namespace att::io {
 
 struct RateGate {
-  double period_s = 0.0;    // 1 / rate; <= 0 passes every sample
-  bool enabled = false;     // false: nothing passes
-  bool started = false;     // false until the first sample passed
-  double next_due_s = 0.0;  // timestamp from which the next sample passes, s
+  double period_s = 0.0;       // 1 / rate; <= 0 passes every sample
+  bool enabled = false;        // false: nothing passes
+  bool started = false;        // false until the first sample passed
+  double next_due_s = 0.0;     // timestamp from which the next sample passes, s
   std::uint64_t last_seq = 0;  // seq of the last passed sample (never passes twice)
 };
 

@@ -38,23 +38,24 @@ inline constexpr bool kSeqLockFences = true;
 #endif
 
 struct AttitudeSnapshot {
-  std::uint64_t seq = 0;    // +1 per loop tick published (0 = nothing published yet)
-  double t_s = 0.0;         // sample timestamp, CLOCK_MONOTONIC, s
-  double roll_deg = 0.0;    // right side down positive, (-180, 180]
-  double pitch_deg = 0.0;   // nose up positive, [-90, 90]
-  double yaw_deg = 0.0;     // clockwise from above positive, (-180, 180], unreferenced
-  std::array<double, 3> rate_dps{};   // body rate, compensated (tempcal, residual bias), deg/s
-  std::array<double, 3> accel_g{};    // specific force, body frame, g
-  double temp_c = 0.0;      // chip temperature, degC
-  double dt_s = 0.0;        // dt used by the filter for this step, s
-  std::uint32_t flags = 0;  // att::Flag bits
+  std::uint64_t seq = 0;                 // +1 per loop tick published (0 = nothing published yet)
+  double t_s = 0.0;                      // sample timestamp, CLOCK_MONOTONIC, s
+  double roll_deg = 0.0;                 // right side down positive, (-180, 180]
+  double pitch_deg = 0.0;                // nose up positive, [-90, 90]
+  double yaw_deg = 0.0;                  // clockwise from above positive, (-180, 180], unreferenced
+  std::array<double, 3> rate_dps{};      // body rate, compensated (tempcal, residual bias), deg/s
+  std::array<double, 3> accel_g{};       // specific force, body frame, g
+  double temp_c = 0.0;                   // chip temperature, degC
+  double dt_s = 0.0;                     // dt used by the filter for this step, s
+  std::uint32_t flags = 0;               // att::Flag bits
   std::array<double, 3> raw_accel_g{};   // chip frame, uncompensated, g
   std::array<double, 3> raw_gyro_dps{};  // chip frame, uncompensated, deg/s
 };
 
 // Number of 64-bit words that hold a T.
 template <class T>
-inline constexpr std::size_t kWordsOf = (sizeof(T) + sizeof(std::uint64_t) - 1) / sizeof(std::uint64_t);
+inline constexpr std::size_t kWordsOf = (sizeof(T) + sizeof(std::uint64_t) - 1) /
+                                        sizeof(std::uint64_t);
 
 // A T stored as relaxed atomic words. Not synchronised by itself: SeqLock and SpscRing
 // add the ordering.

@@ -26,15 +26,15 @@ using ojson = nlohmann::ordered_json;
 
 struct SocketServer::Client {
   int fd = -1;
-  std::string in;    // bytes of the command line not yet complete
-  std::string out;   // backlog not yet accepted by the kernel, <= send_buffer_bytes
+  std::string in;         // bytes of the command line not yet complete
+  std::string out;        // backlog not yet accepted by the kernel, <= send_buffer_bytes
   bool want_out = false;  // EPOLLOUT registered
   bool closed = false;    // swept after the current event batch
   RateGate watch = rate_gate_off();
   RateGate raw = rate_gate_off();
   double watch_rate_hz = 0.0;  // effective, 0 = off
   double raw_rate_hz = 0.0;
-  std::uint64_t dropped = 0;   // messages dropped for this client
+  std::uint64_t dropped = 0;  // messages dropped for this client
 };
 
 struct SocketServer::StatsSection {
@@ -87,7 +87,8 @@ std::string clear_stale_socket(const std::string& path, const sockaddr_un& addr)
       return path + ": another server is listening there";
     }
   }
-  if (::unlink(path.c_str()) != 0) return path + ": cannot remove stale socket: " + errno_text(errno);
+  if (::unlink(path.c_str()) != 0)
+    return path + ": cannot remove stale socket: " + errno_text(errno);
   return {};
 }
 
@@ -168,8 +169,8 @@ SocketServer::SocketServer(int listen_fd, const SocketServerParams& params,
     : params_(params), callbacks_(std::move(callbacks)) {
   int accepting = 0;
   socklen_t len = sizeof accepting;
-  if (listen_fd < 0 ||
-      ::getsockopt(listen_fd, SOL_SOCKET, SO_ACCEPTCONN, &accepting, &len) != 0 || !accepting) {
+  if (listen_fd < 0 || ::getsockopt(listen_fd, SOL_SOCKET, SO_ACCEPTCONN, &accepting, &len) != 0 ||
+      !accepting) {
     error_ = "fd " + std::to_string(listen_fd) + " is not a listening socket";
     if (listen_fd >= 0) ::close(listen_fd);
     return;
@@ -254,8 +255,9 @@ void SocketServer::accept_clients() {
     if (clients_.size() >= static_cast<std::size_t>(std::max(params_.max_clients, 0))) {
       ++counters_.rejected;
       ++counters_.disconnects;
-      const std::string line = error_line("too many clients (max_clients " +
-                                          std::to_string(params_.max_clients) + ")") + "\n";
+      const std::string line =
+          error_line("too many clients (max_clients " + std::to_string(params_.max_clients) + ")") +
+          "\n";
       [[maybe_unused]] const ssize_t n =
           ::send(fd, line.data(), line.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
       ::close(fd);
@@ -348,7 +350,8 @@ void SocketServer::handle_command(Client* c, const Command& cmd) {
       const bool is_watch = cmd.kind == CommandKind::watch;
       double rate_hz = 0.0;
       if (cmd.enable) {
-        rate_hz = cmd.rate_hz.value_or(is_watch ? params_.default_watch_rate_hz : params_.loop_rate_hz);
+        rate_hz =
+            cmd.rate_hz.value_or(is_watch ? params_.default_watch_rate_hz : params_.loop_rate_hz);
         rate_hz = std::min(rate_hz, params_.loop_rate_hz);
       }
       // At the loop rate every sample goes out, whatever the timestamp jitter (a time
@@ -357,15 +360,14 @@ void SocketServer::handle_command(Client* c, const Command& cmd) {
       (is_watch ? c->watch : c->raw) =
           cmd.enable ? make_rate_gate(every_sample ? 0.0 : rate_hz) : rate_gate_off();
       (is_watch ? c->watch_rate_hz : c->raw_rate_hz) = rate_hz;
-      send_line(c, dump_line(ojson{
-                       {"class", "WATCH"},
-                       {"attitude", {{"enable", c->watch_rate_hz > 0.0}, {"rate_hz", c->watch_rate_hz}}},
-                       {"raw", {{"enable", c->raw_rate_hz > 0.0}, {"rate_hz", c->raw_rate_hz}}}}));
+      send_line(
+          c, dump_line(ojson{
+                 {"class", "WATCH"},
+                 {"attitude", {{"enable", c->watch_rate_hz > 0.0}, {"rate_hz", c->watch_rate_hz}}},
+                 {"raw", {{"enable", c->raw_rate_hz > 0.0}, {"rate_hz", c->raw_rate_hz}}}}));
       return;
     }
-    case CommandKind::stats:
-      send_line(c, stats_line());
-      return;
+    case CommandKind::stats: send_line(c, stats_line()); return;
     case CommandKind::reload: {
       if (!callbacks_.reload) {
         send_error(c, "reload not supported");
@@ -452,8 +454,8 @@ void SocketServer::send_line(Client* c, std::string_view line) {
 void SocketServer::flush(Client* c) {
   std::size_t sent = 0;
   while (sent < c->out.size()) {
-    const ssize_t n = ::send(c->fd, c->out.data() + sent, c->out.size() - sent,
-                             MSG_DONTWAIT | MSG_NOSIGNAL);
+    const ssize_t n =
+        ::send(c->fd, c->out.data() + sent, c->out.size() - sent, MSG_DONTWAIT | MSG_NOSIGNAL);
     if (n < 0) {
       if (errno == EINTR) continue;
       if (errno == EAGAIN || errno == EWOULDBLOCK) break;

@@ -46,12 +46,12 @@ inline constexpr int kSocketProtoVersion = 1;
 // Mirrors att::SocketConfig ([socket] in attituded.toml) plus the loop rate.
 struct SocketServerParams {
   std::string path = "/run/attituded/attituded.sock";  // parent directory must exist
-  int mode = 0660;                        // permission bits of the socket file
-  int max_clients = 32;                   // clients beyond get ERROR and are closed
-  std::size_t send_buffer_bytes = 64 * 1024;  // per client backlog cap, bytes
-  std::size_t max_line_bytes = 4096;      // longer command line: ERROR, then close
-  double loop_rate_hz = 200.0;            // stream rates are capped to this, Hz
-  double default_watch_rate_hz = 10.0;    // "watch" without rate_hz, Hz
+  int mode = 0660;                                     // permission bits of the socket file
+  int max_clients = 32;                                // clients beyond get ERROR and are closed
+  std::size_t send_buffer_bytes = 64 * 1024;           // per client backlog cap, bytes
+  std::size_t max_line_bytes = 4096;                   // longer command line: ERROR, then close
+  double loop_rate_hz = 200.0;                         // stream rates are capped to this, Hz
+  double default_watch_rate_hz = 10.0;                 // "watch" without rate_hz, Hz
 };
 
 struct ReloadResult {
@@ -60,8 +60,8 @@ struct ReloadResult {
 };
 
 struct SocketServerCallbacks {
-  std::function<ReloadResult()> reload;         // "reload"; empty: ERROR "not supported"
-  std::function<void(std::string_view)> log;    // warnings; may be empty
+  std::function<ReloadResult()> reload;       // "reload"; empty: ERROR "not supported"
+  std::function<void(std::string_view)> log;  // warnings; may be empty
 };
 
 // Never reset by the library.

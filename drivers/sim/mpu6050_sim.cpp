@@ -51,8 +51,8 @@ void Mpu6050Sim::clear_data() {
   std::fill(regs_.begin() + kDataFirst, regs_.begin() + kDataLast + 1, std::uint8_t{0});
 }
 
-BusError Mpu6050Sim::fail(BusError::Op op, std::uint8_t reg, std::size_t len,
-                          std::uint8_t value, int err, const char* detail) {
+BusError Mpu6050Sim::fail(BusError::Op op, std::uint8_t reg, std::size_t len, std::uint8_t value,
+                          int err, const char* detail) {
   return BusError::failure(op, reg, len, value, params_.address, "sim", err, detail);
 }
 
@@ -130,7 +130,8 @@ void Mpu6050Sim::refresh_data(double t_s) {
   std::uint8_t* p = &regs_[kDataFirst];
   for (int i = 0; i < 3; ++i) put_be16(p + 2 * i, to_counts(s.accel_g[i], kSimAccelLsbPerG[afs]));
   put_be16(p + 6, to_counts(s.temp_c - 36.53, 340.0));
-  for (int i = 0; i < 3; ++i) put_be16(p + 8 + 2 * i, to_counts(s.gyro_dps[i], kSimGyroLsbPerDps[fs]));
+  for (int i = 0; i < 3; ++i)
+    put_be16(p + 8 + 2 * i, to_counts(s.gyro_dps[i], kSimGyroLsbPerDps[fs]));
 }
 
 // A blocking transfer sleeps on the injected clock; the transfer then happens (and is
@@ -154,7 +155,8 @@ BusError Mpu6050Sim::read_block(std::uint8_t reg, std::uint8_t* buf, std::size_t
   ++counters_.reads;
   if (int err = injected_errno(t_s)) {
     record(t_s, false, reg, 0, len, err);
-    return fail(BusError::Op::read, reg, len, 0, err, err == ENXIO ? "sim: absent" : "sim: injected");
+    return fail(BusError::Op::read, reg, len, 0, err,
+                err == ENXIO ? "sim: absent" : "sim: injected");
   }
   if (static_cast<std::size_t>(reg) + len > mpu6050::kRegisterCount) {
     record(t_s, false, reg, 0, len, EINVAL);
@@ -171,7 +173,8 @@ BusError Mpu6050Sim::write_reg(std::uint8_t reg, std::uint8_t value) {
   ++counters_.writes;
   if (int err = injected_errno(t_s)) {
     record(t_s, true, reg, value, 1, err);
-    return fail(BusError::Op::write, reg, 1, value, err, err == ENXIO ? "sim: absent" : "sim: injected");
+    return fail(BusError::Op::write, reg, 1, value, err,
+                err == ENXIO ? "sim: absent" : "sim: injected");
   }
   if (reg >= mpu6050::kRegisterCount) {
     record(t_s, true, reg, value, 1, EINVAL);
@@ -201,8 +204,7 @@ BusError Mpu6050Sim::write_reg(std::uint8_t reg, std::uint8_t value) {
       value &= static_cast<std::uint8_t>(
           ~(mpu6050::FIFO_RESET | mpu6050::I2C_MST_RESET | mpu6050::SIG_COND_RESET));
       break;
-    default:
-      break;
+    default: break;
   }
   regs_[reg] = value;
   return {};

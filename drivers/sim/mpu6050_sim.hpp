@@ -40,16 +40,16 @@ struct BlockFault {
 };
 
 struct Faults {
-  double error_probability = 0.0;       // each transfer fails with this probability
-  std::uint64_t error_every_k = 0;      // every k-th transfer fails (0: off)
+  double error_probability = 0.0;   // each transfer fails with this probability
+  std::uint64_t error_every_k = 0;  // every k-th transfer fails (0: off)
   // Probability / every-k errors apply only inside this window (default: always).
   TimeWindow errors_window{-1e300, 1e300};
-  std::vector<TimeWindow> error_windows;  // every transfer in a window fails
-  int error_errno = EREMOTEIO;          // errno of those failures (NACK on most adapters)
+  std::vector<TimeWindow> error_windows;   // every transfer in a window fails
+  int error_errno = EREMOTEIO;             // errno of those failures (NACK on most adapters)
   std::vector<TimeWindow> absent_windows;  // device gone: every transfer fails, ENXIO
   std::vector<TimeWindow> stuck_windows;   // data registers frozen (not refreshed)
-  std::vector<double> reset_at_s;       // chip reset (registers to defaults, asleep) at
-                                        // the first transfer at or after each time
+  std::vector<double> reset_at_s;          // chip reset (registers to defaults, asleep) at
+                                           // the first transfer at or after each time
   std::vector<BlockFault> blocks;
   std::vector<std::uint8_t> ignore_writes_to;  // writes ACKed but not stored
 };
@@ -62,23 +62,23 @@ struct SimParams {
 
 // What the simulator did and injected; never reset.
 struct SimCounters {
-  std::uint64_t transfers = 0;          // every read_block / write_reg call
+  std::uint64_t transfers = 0;  // every read_block / write_reg call
   std::uint64_t reads = 0;
   std::uint64_t writes = 0;
-  std::uint64_t data_reads = 0;         // reads covering the data registers, successful
-  std::uint64_t data_updates = 0;       // of those, reads that refreshed the data
-  std::uint64_t injected_errors = 0;    // probability, every-k and window failures
-  std::uint64_t absent_errors = 0;      // ENXIO while absent
-  std::uint64_t resets_injected = 0;    // reset_at_s events applied
-  std::uint64_t device_resets = 0;      // DEVICE_RESET writes seen
+  std::uint64_t data_reads = 0;       // reads covering the data registers, successful
+  std::uint64_t data_updates = 0;     // of those, reads that refreshed the data
+  std::uint64_t injected_errors = 0;  // probability, every-k and window failures
+  std::uint64_t absent_errors = 0;    // ENXIO while absent
+  std::uint64_t resets_injected = 0;  // reset_at_s events applied
+  std::uint64_t device_resets = 0;    // DEVICE_RESET writes seen
   std::uint64_t signal_path_resets = 0;
-  std::uint64_t stuck_reads = 0;        // data reads answered with frozen data
+  std::uint64_t stuck_reads = 0;  // data reads answered with frozen data
   std::uint64_t blocked_transfers = 0;
-  std::uint64_t ignored_writes = 0;     // writes dropped by ignore_writes_to or read-only
+  std::uint64_t ignored_writes = 0;  // writes dropped by ignore_writes_to or read-only
 };
 
 struct Transfer {
-  double t_s = 0.0;       // clock time the transfer started, s
+  double t_s = 0.0;  // clock time the transfer started, s
   bool write = false;
   std::uint8_t reg = 0;
   std::uint8_t value = 0;  // write: the byte; read: the first byte returned
@@ -111,8 +111,8 @@ class Mpu6050Sim final : public Bus {
   int injected_errno(double t_s);
   void refresh_data(double t_s);
   void clear_data();
-  BusError fail(BusError::Op op, std::uint8_t reg, std::size_t len, std::uint8_t value,
-                int err, const char* detail);
+  BusError fail(BusError::Op op, std::uint8_t reg, std::size_t len, std::uint8_t value, int err,
+                const char* detail);
   void record(double t_s, bool write, std::uint8_t reg, std::uint8_t value, std::size_t len,
               int err);
 

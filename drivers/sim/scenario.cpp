@@ -36,8 +36,8 @@ MotionFn tilt_sine(double amplitude_deg, double period_s) {
     double roll = roll_deg * kDegToRad;
     MotionState m;
     m.q_nb = quat_from_euler_deg(roll_deg, pitch_deg, 0.0);
-    m.rate_body_dps = Vec3(roll_rate_dps, pitch_rate_dps * std::cos(roll),
-                           -pitch_rate_dps * std::sin(roll));
+    m.rate_body_dps =
+        Vec3(roll_rate_dps, pitch_rate_dps * std::cos(roll), -pitch_rate_dps * std::sin(roll));
     return m;
   };
 }

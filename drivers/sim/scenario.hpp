@@ -22,8 +22,8 @@ namespace att::sim {
 
 struct MotionState {
   Eigen::Quaterniond q_nb = Eigen::Quaterniond::Identity();  // body -> NED
-  Vec3 rate_body_dps = Vec3::Zero();  // body angular rate, deg/s, body axes
-  Vec3 accel_ned_g = Vec3::Zero();    // kinematic acceleration in NED, g (0 at rest)
+  Vec3 rate_body_dps = Vec3::Zero();                         // body angular rate, deg/s, body axes
+  Vec3 accel_ned_g = Vec3::Zero();  // kinematic acceleration in NED, g (0 at rest)
 };
 
 // Generic hook: the body's motion at time t_s (s, the clock time of the burst read).
@@ -68,15 +68,15 @@ ChipSampleFn replay_source(std::vector<ImuSample> samples);
 
 struct Scenario {
   MotionFn motion = static_attitude(0.0, 0.0);
-  Mounting mounting;                     // chip -> body; default roll180
+  Mounting mounting;  // chip -> body; default roll180
   TempProfile temp;
   std::array<BiasLine, 3> gyro_bias = seed_bias_lines();  // chip axes
-  double gyro_noise_dps_rthz = 0.005;    // white noise density, deg/s/sqrt(Hz)
-  double accel_noise_g_rthz = 0.0004;    // g/sqrt(Hz)
+  double gyro_noise_dps_rthz = 0.005;                     // white noise density, deg/s/sqrt(Hz)
+  double accel_noise_g_rthz = 0.0004;                     // g/sqrt(Hz)
   // Noise bandwidth: sigma = density * sqrt(rate). 0: rate = 1 / (interval between the
   // last two data reads), or the chip's configured output rate on the first read.
   double output_rate_hz = 0.0;
-  std::uint64_t seed = 1;                // noise RNG seed
+  std::uint64_t seed = 1;  // noise RNG seed
   // When set, replaces motion, temperature, bias and noise (replay of a recording).
   ChipSampleFn chip_source;
 };

@@ -42,8 +42,9 @@ struct Motion {
 };
 
 // A still chip (+1 g on Z) on a temperature ramp, with motion segments on top.
-std::vector<ImuSample> recording(const Poly& bias, double t_start_c, double rate_c_per_s, double duration_s,
-                                 const std::vector<Motion>& motions, std::uint32_t seed) {
+std::vector<ImuSample> recording(const Poly& bias, double t_start_c, double rate_c_per_s,
+                                 double duration_s, const std::vector<Motion>& motions,
+                                 std::uint32_t seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> g(0.0, kGyroSigma), a(0.0, kAccelSigma), unit(0.0, 1.0);
   std::vector<ImuSample> out;
@@ -58,7 +59,7 @@ std::vector<ImuSample> recording(const Poly& bias, double t_start_c, double rate
     for (const auto& m : motions) {
       if (s.t_s < m.t0 || s.t_s >= m.t1) continue;
       const double mid = 0.5 * (m.t0 + m.t1);
-      if (m.kind == Motion::yaw_turn) rate.z() = 30.0;                   // steady turn, accel unchanged
+      if (m.kind == Motion::yaw_turn) rate.z() = 30.0;  // steady turn, accel unchanged
       if (m.kind == Motion::tilt) rate.x() = s.t_s < mid ? 10.0 : -10.0;  // 10 deg over and back
       if (m.kind == Motion::shake) {
         rate = 3.0 * Vec3(unit(rng), unit(rng), unit(rng));
@@ -68,7 +69,8 @@ std::vector<ImuSample> recording(const Poly& bias, double t_start_c, double rate
     tilt_rad += rate.x() / kRateHz * M_PI / 180.0;
     for (int k = 0; k < 3; ++k)
       s.gyro_dps[k] = poly_at(bias[static_cast<std::size_t>(k)], s.temp_c) + rate[k] + g(rng);
-    s.accel_g = Vec3(0.0, std::sin(tilt_rad), std::cos(tilt_rad)) + shake_g + Vec3(a(rng), a(rng), a(rng));
+    s.accel_g =
+        Vec3(0.0, std::sin(tilt_rad), std::cos(tilt_rad)) + shake_g + Vec3(a(rng), a(rng), a(rng));
     out.push_back(s);
   }
   return out;
@@ -149,7 +151,8 @@ TEST(Calib, LinearBiasRecoveredAndMotionRejected) {
 }
 
 TEST(Calib, CubicBiasRecovered) {
-  const Poly truth = {std::vector<double>{0.4, -0.02, 3e-4, -2e-6}, {-0.3, 0.01, 2e-4, -3e-6},
+  const Poly truth = {std::vector<double>{0.4, -0.02, 3e-4, -2e-6},
+                      {-0.3, 0.01, 2e-4, -3e-6},
                       {0.1, 0.002, -1e-4, 1e-6}};
   const auto rec = recording(truth, 20.0, 0.05, 400.0, kMotions, 2);
   CalibParams p;
@@ -181,7 +184,8 @@ TEST(Calib, WithoutMotionRejectionTheFitIsWrong) {
 TEST(Calib, SeedTwoPointLines) {
   // The seed's table: still at 16, 71 and 76 degC (30 s each) with ramps between, the
   // bias on the seed's lines (mdeg/s): X = -162/55 T + 9742/55, Y = 1904/60 T - 29864/60.
-  const Poly seed = {std::vector<double>{9.742 / 55.0, -0.162 / 55.0}, {-29.864 / 60.0, 1.904 / 60.0}, {0.0, 0.0}};
+  const Poly seed = {
+      std::vector<double>{9.742 / 55.0, -0.162 / 55.0}, {-29.864 / 60.0, 1.904 / 60.0}, {0.0, 0.0}};
   std::vector<ImuSample> rec;
   std::mt19937 rng(3);
   std::normal_distribution<double> g(0.0, kGyroSigma), a(0.0, kAccelSigma);
@@ -189,12 +193,17 @@ TEST(Calib, SeedTwoPointLines) {
     ImuSample s;
     s.t_s = static_cast<double>(rec.size()) / kRateHz;
     s.temp_c = temp_c;
-    for (int k = 0; k < 3; ++k) s.gyro_dps[k] = poly_at(seed[static_cast<std::size_t>(k)], temp_c) + g(rng);
+    for (int k = 0; k < 3; ++k)
+      s.gyro_dps[k] = poly_at(seed[static_cast<std::size_t>(k)], temp_c) + g(rng);
     s.accel_g = Vec3(a(rng), a(rng), 1.0 + a(rng));
     rec.push_back(s);
   };
-  auto hold = [&](double t_c) { for (int i = 0; i < 30 * 200; ++i) push(t_c); };
-  auto ramp = [&](double from, double to) { for (double t = from; t < to; t += 0.5 / kRateHz) push(t); };
+  auto hold = [&](double t_c) {
+    for (int i = 0; i < 30 * 200; ++i) push(t_c);
+  };
+  auto ramp = [&](double from, double to) {
+    for (double t = from; t < to; t += 0.5 / kRateHz) push(t);
+  };
   hold(16.0), ramp(16.0, 71.0), hold(71.0), ramp(71.0, 76.0), hold(76.0);
   // sigma of a probe mean over >= 6000 samples: 0.0707 / sqrt(6000) = 0.91 mdeg/s;
   // slope sigma = sqrt(2) * 0.91 / 55 = 0.024 mdeg/s/degC, intercept ~1.2 mdeg/s; 5 sigma.
@@ -253,14 +262,18 @@ TEST(Calib, TempcalAndPlotTables) {
   ASSERT_TRUE(cal.gyro[0] && cal.gyro[1] && cal.gyro[2]);
   EXPECT_DOUBLE_EQ(cal.gyro[0]->t_min_c, 10.0);
   EXPECT_DOUBLE_EQ(cal.gyro[2]->t_max_c, 20.0);
-  EXPECT_EQ(fit_points_table(f), "# temp_c bias_x_mdps bias_y_mdps bias_z_mdps samples\n"
-                                 "15.0000 250.0000 -200.0000 225.0000 100\n");
+  EXPECT_EQ(fit_points_table(f),
+            "# temp_c bias_x_mdps bias_y_mdps bias_z_mdps samples\n"
+            "15.0000 250.0000 -200.0000 225.0000 100\n");
   // Curve at 10 and 20 degC: x 0.1 + 0.01 T, y -0.2, z 0.001 T^2 (in mdeg/s).
-  EXPECT_EQ(fit_curve_table(f, 2), "# temp_c fit_x_mdps fit_y_mdps fit_z_mdps\n"
-                                   "10.0000 200.0000 -200.0000 100.0000\n"
-                                   "20.0000 300.0000 -200.0000 400.0000\n");
-  EXPECT_NE(fit_report(f).find("gyro x: b(T) = 0.1 + 0.01 T deg/s"), std::string::npos) << fit_report(f);
-  EXPECT_NE(fit_report(f).find("gyro z: b(T) = 0 + 0 T + 0.001 T^2 deg/s"), std::string::npos) << fit_report(f);
+  EXPECT_EQ(fit_curve_table(f, 2),
+            "# temp_c fit_x_mdps fit_y_mdps fit_z_mdps\n"
+            "10.0000 200.0000 -200.0000 100.0000\n"
+            "20.0000 300.0000 -200.0000 400.0000\n");
+  EXPECT_NE(fit_report(f).find("gyro x: b(T) = 0.1 + 0.01 T deg/s"), std::string::npos)
+      << fit_report(f);
+  EXPECT_NE(fit_report(f).find("gyro z: b(T) = 0 + 0 T + 0.001 T^2 deg/s"), std::string::npos)
+      << fit_report(f);
 }
 
 TEST(Calib, SeqGaps) {

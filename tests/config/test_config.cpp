@@ -73,19 +73,24 @@ TEST(Config, UnknownKeyNamesFileLineAndKey) {
 }
 
 TEST(Config, UnknownSectionIsAnError) {
-  EXPECT_TRUE(contains(errors_of("[filtre]\nmode = \"paper\"\n"), "test.toml:1: filtre: unknown key"));
+  EXPECT_TRUE(
+      contains(errors_of("[filtre]\nmode = \"paper\"\n"), "test.toml:1: filtre: unknown key"));
 }
 
 TEST(Config, WrongTypeNamesTheKey) {
-  EXPECT_TRUE(contains(errors_of("[loop]\nrate_hz = \"fast\"\n"), "test.toml:2: loop.rate_hz: expected a number"));
-  EXPECT_TRUE(contains(errors_of("[sensor]\naddress = \"0x68\"\n"), "sensor.address: expected an integer"));
+  EXPECT_TRUE(contains(errors_of("[loop]\nrate_hz = \"fast\"\n"),
+                       "test.toml:2: loop.rate_hz: expected a number"));
+  EXPECT_TRUE(
+      contains(errors_of("[sensor]\naddress = \"0x68\"\n"), "sensor.address: expected an integer"));
   EXPECT_TRUE(contains(errors_of("[can]\nenabled = 1\n"), "can.enabled: expected true or false"));
 }
 
 TEST(Config, OutOfRangeNamesTheKeyAndTheRange) {
-  EXPECT_TRUE(contains(errors_of("[loop]\nrate_hz = 5000\n"), "test.toml:2: loop.rate_hz: 5000 is out of range [1, 1000]"));
+  EXPECT_TRUE(contains(errors_of("[loop]\nrate_hz = 5000\n"),
+                       "test.toml:2: loop.rate_hz: 5000 is out of range [1, 1000]"));
   EXPECT_TRUE(contains(errors_of("[sensor]\naddress = 0x70\n"), "sensor.address"));
-  EXPECT_TRUE(contains(errors_of("[sensor]\ngyro_range_dps = 300\n"), "sensor.gyro_range_dps: must be 250, 500, 1000 or 2000"));
+  EXPECT_TRUE(contains(errors_of("[sensor]\ngyro_range_dps = 300\n"),
+                       "sensor.gyro_range_dps: must be 250, 500, 1000 or 2000"));
   EXPECT_TRUE(contains(errors_of("[sensor]\ndlpf_hz = 50\n"), "sensor.dlpf_hz"));
   EXPECT_TRUE(contains(errors_of("[can]\nbase_id = 0x7FF\n"), "can.base_id"));
   EXPECT_TRUE(contains(errors_of("[filter]\nk = 1.5\n"), "filter.k"));
@@ -98,7 +103,8 @@ TEST(Config, EnumValuesAreChecked) {
 }
 
 TEST(Config, KAndTauTogetherIsAnError) {
-  EXPECT_TRUE(contains(errors_of("[filter]\nk = 0.02\ntau_s = 1.0\n"), "give either k or tau_s, not both"));
+  EXPECT_TRUE(
+      contains(errors_of("[filter]\nk = 0.02\ntau_s = 1.0\n"), "give either k or tau_s, not both"));
 }
 
 TEST(Config, AllErrorsAreReportedAtOnce) {
@@ -119,8 +125,10 @@ TEST(Config, RotationByNameOrMatrix) {
   EXPECT_TRUE(b.sensor.mounting.apply(Vec3::UnitX()).isApprox(Vec3::UnitY()));
   EXPECT_TRUE(contains(errors_of("[sensor]\nrotation = [[1, 0, 0], [0, 1, 0], [0, 0, -1]]\n"),
                        "sensor.rotation: rotation matrix has determinant -1"));
-  EXPECT_TRUE(contains(errors_of("[sensor]\nrotation = \"sideways\"\n"), "unknown rotation \"sideways\""));
-  EXPECT_TRUE(contains(errors_of("[sensor]\nrotation = [1, 2]\n"), "sensor.rotation: expected a rotation name or a 3x3"));
+  EXPECT_TRUE(
+      contains(errors_of("[sensor]\nrotation = \"sideways\"\n"), "unknown rotation \"sideways\""));
+  EXPECT_TRUE(contains(errors_of("[sensor]\nrotation = [1, 2]\n"),
+                       "sensor.rotation: expected a rotation name or a 3x3"));
 }
 
 TEST(Config, AxisSigns) {
@@ -131,13 +139,16 @@ TEST(Config, AxisSigns) {
 }
 
 TEST(Config, SimReplayNeedsAFile) {
-  EXPECT_TRUE(contains(errors_of("[sensor.sim]\nscenario = \"replay\"\n"), "sensor.sim.replay_file"));
+  EXPECT_TRUE(
+      contains(errors_of("[sensor.sim]\nscenario = \"replay\"\n"), "sensor.sim.replay_file"));
 }
 
 TEST(Config, PathsAreValidated) {
-  EXPECT_TRUE(contains(errors_of("[sensor]\ndevice = \"i2c-1\"\n"), "sensor.device: must be an absolute path"));
+  EXPECT_TRUE(contains(errors_of("[sensor]\ndevice = \"i2c-1\"\n"),
+                       "sensor.device: must be an absolute path"));
   EXPECT_TRUE(contains(errors_of("[tempcal]\nfile = \"../../etc/shadow\"\n"), "tempcal.file"));
-  EXPECT_TRUE(contains(errors_of("[socket]\npath = \"" + std::string(200, 'a') + "\"\n"), "socket.path"));
+  EXPECT_TRUE(
+      contains(errors_of("[socket]\npath = \"" + std::string(200, 'a') + "\"\n"), "socket.path"));
   EXPECT_TRUE(contains(errors_of("[can]\ninterface = \"a/b\"\n"), "can.interface"));
 }
 

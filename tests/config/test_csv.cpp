@@ -17,7 +17,8 @@ const std::string kHeader = std::string(kRawCsvHeader) + "\n";
 }  // namespace
 
 TEST(Csv, ReadsRowsInTheReplayFormat) {
-  const std::string text = kHeader + "0.005,0.1,-0.2,0.98,1.5,-2.5,3.25,25.5\n\n1e-2,0,0,1,0,0,0,26\n";
+  const std::string text =
+      kHeader + "0.005,0.1,-0.2,0.98,1.5,-2.5,3.25,25.5\n\n1e-2,0,0,1,0,0,0,26\n";
   std::FILE* f = from(text);
   RawCsvReader r(f, "in.csv");
   ImuSample s;
@@ -39,7 +40,8 @@ TEST(Csv, BadInputNamesFileAndLine) {
   } cases[] = {
       {"", "in.csv: empty input"},
       {"t,a,b\n", "in.csv:1: expected header"},
-      {kHeader + "0,0,0,1,0,0,0,25\n0,0,0,1,0,0,25\n", "in.csv:3: expected 8 comma-separated fields, got 7"},
+      {kHeader + "0,0,0,1,0,0,0,25\n0,0,0,1,0,0,25\n",
+       "in.csv:3: expected 8 comma-separated fields, got 7"},
       {kHeader + "0,0,0,1,0,0,0,25,9\n", "in.csv:2: expected 8 fields, got more"},
       {kHeader + "0,0,x,1,0,0,0,25\n", "in.csv:2: field 3 (\"x\") is not a number"},
       {kHeader + "0,0,nan,1,0,0,0,25\n", "in.csv:2: field 3 is not finite"},
@@ -100,6 +102,7 @@ TEST(Replay, ChipTiltedRightSideDownGivesPositiveRoll) {
 TEST(Replay, ConfigPathsResolveFromTheConfigFolder) {
   EXPECT_EQ(resolve_config_path("/etc/attituded/attituded.toml", "tempcal.toml"),
             "/etc/attituded/tempcal.toml");
-  EXPECT_EQ(resolve_config_path("/etc/attituded/attituded.toml", "/var/lib/t.toml"), "/var/lib/t.toml");
+  EXPECT_EQ(resolve_config_path("/etc/attituded/attituded.toml", "/var/lib/t.toml"),
+            "/var/lib/t.toml");
   EXPECT_EQ(resolve_config_path("attituded.toml", "t.toml"), "t.toml");
 }

@@ -33,13 +33,15 @@ TEST(TempcalFile, RoundTripsThroughFormat) {
   ASSERT_TRUE(back) << err;
   ASSERT_TRUE(back->gyro[1]);
   for (std::size_t i = 0; i < 4; ++i)
-    EXPECT_NEAR(back->gyro[1]->poly[i], cal.gyro[1]->poly[i], 1e-9 * std::fabs(cal.gyro[1]->poly[i]));
+    EXPECT_NEAR(back->gyro[1]->poly[i], cal.gyro[1]->poly[i],
+                1e-9 * std::fabs(cal.gyro[1]->poly[i]));
   EXPECT_DOUBLE_EQ(back->gyro[1]->t_max_c, 99.5);
 }
 
 TEST(TempcalFile, ErrorsNameFileLineAndKey) {
   std::string err;
-  EXPECT_FALSE(parse_tempcal("[gyro.x]\npoly = [1, 2, 3, 4, 5]\nt_min = 0\nt_max = 1\n", "t.toml", &err));
+  EXPECT_FALSE(
+      parse_tempcal("[gyro.x]\npoly = [1, 2, 3, 4, 5]\nt_min = 0\nt_max = 1\n", "t.toml", &err));
   EXPECT_NE(err.find("t.toml:2: gyro.x.poly"), std::string::npos) << err;
   EXPECT_FALSE(parse_tempcal("[gyro.x]\npoly = [1]\nt_min = 0\n", "t.toml", &err));
   EXPECT_NE(err.find("gyro.x.t_max: missing"), std::string::npos) << err;

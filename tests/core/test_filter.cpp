@@ -212,7 +212,8 @@ TEST(FilterGain, PaperStepReachesOneMinusInverseEAtTau) {
 }
 
 // Complementary mode, same step; roll at the given times.
-std::vector<double> complementary_step(double rate_hz, double tau_s, const std::vector<double>& at) {
+std::vector<double> complementary_step(double rate_hz, double tau_s,
+                                       const std::vector<double>& at) {
   FilterParams p;
   p.tau_s = tau_s;
   p.rest_bias = false;
@@ -238,7 +239,7 @@ TEST(FilterGain, ComplementaryStepIsTheSameAt100And1000Hz) {
   for (std::size_t i = 0; i < at.size(); ++i) {
     EXPECT_NEAR(slow[i], fast[i], 0.15) << "t = " << at[i];  // 1.5 % of the step
   }
-  EXPECT_GT(fast[1], 2.0);   // it moved noticeably by t = tau ...
+  EXPECT_GT(fast[1], 2.0);          // it moved noticeably by t = tau ...
   EXPECT_NEAR(fast[4], 10.0, 0.1);  // ... and settled by 8 tau
 }
 
@@ -489,7 +490,8 @@ TEST(FilterRestBias, BiasClampedToLimit) {
   p.bias_max_dps = 0.2;
   Filter f(p);
   FilterOutput o;
-  for (int i = 0; i * 0.005 <= 20.0; ++i) o = f.update(sample(i * 0.005, kLevel, Vec3(0.0, 0.0, 1.0)));
+  for (int i = 0; i * 0.005 <= 20.0; ++i)
+    o = f.update(sample(i * 0.005, kLevel, Vec3(0.0, 0.0, 1.0)));
   EXPECT_NEAR(o.bias_dps.z(), 0.2, 1e-12);
 }
 
@@ -528,13 +530,13 @@ const BroadData& broad_data() {
     EXPECT_TRUE(refs) << error;
     if (!refs) return d;
     d.refs = std::move(*refs);
-    for (const char* name : {"01_undisturbed_slow_rotation_A",
-                             "04_undisturbed_slow_rotation_with_breaks_A",
-                             "06_undisturbed_fast_rotation_A",
-                             "08_undisturbed_fast_rotation_with_breaks_A",
-                             "10_undisturbed_slow_translation_A",
-                             "15_undisturbed_fast_translation_A", "21_undisturbed_fast_combined"}) {
-      auto trial = att::broad::read_trial_csv((dir / (std::string(name) + ".csv")).string(), &error);
+    for (const char* name :
+         {"01_undisturbed_slow_rotation_A", "04_undisturbed_slow_rotation_with_breaks_A",
+          "06_undisturbed_fast_rotation_A", "08_undisturbed_fast_rotation_with_breaks_A",
+          "10_undisturbed_slow_translation_A", "15_undisturbed_fast_translation_A",
+          "21_undisturbed_fast_combined"}) {
+      auto trial =
+          att::broad::read_trial_csv((dir / (std::string(name) + ".csv")).string(), &error);
       EXPECT_TRUE(trial) << error;
       if (trial) d.trials.push_back(std::move(*trial));
     }

@@ -8,7 +8,8 @@
 
 using namespace att;
 
-static std::optional<PolyFit> fit(const std::vector<double>& t, const std::vector<double>& b, int order) {
+static std::optional<PolyFit> fit(const std::vector<double>& t, const std::vector<double>& b,
+                                  int order) {
   std::string err;
   auto f = fit_poly(t, b, order, &err);
   EXPECT_TRUE(f) << err;
@@ -45,7 +46,8 @@ TEST(Tempcal, CubicRecoveredExactlyFromExactData) {
   }
   auto f = fit(t, b, 3);
   ASSERT_TRUE(f);
-  for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(f->poly[i], c[i], 1e-9 * (1 + std::fabs(c[i]) * 1e6));
+  for (std::size_t i = 0; i < 4; ++i)
+    EXPECT_NEAR(f->poly[i], c[i], 1e-9 * (1 + std::fabs(c[i]) * 1e6));
   EXPECT_LT(f->residual_rms, 1e-12);
 }
 

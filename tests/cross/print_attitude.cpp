@@ -16,7 +16,8 @@
 namespace {
 
 void print_header() {
-  std::printf("t_s,roll_deg,pitch_deg,yaw_deg,qw,qx,qy,qz,bias_x_dps,bias_y_dps,bias_z_dps,flags\n");
+  std::printf(
+      "t_s,roll_deg,pitch_deg,yaw_deg,qw,qx,qy,qz,bias_x_dps,bias_y_dps,bias_z_dps,flags\n");
 }
 
 void print_step(const att::PipelineOutput& o) {
@@ -53,7 +54,8 @@ int main(int argc, char** argv) {
   while (reader.next(&s)) samples.push_back(s);
   std::fclose(in);
   if (!reader.error().empty() || samples.size() < 2) {
-    std::fprintf(stderr, "%s: %s\n", argv[2], reader.error().empty() ? "too short" : reader.error().c_str());
+    std::fprintf(stderr, "%s: %s\n", argv[2],
+                 reader.error().empty() ? "too short" : reader.error().c_str());
     return 1;
   }
   att::Pipeline pipeline(att::pipeline_params(*cfg, cal, false));

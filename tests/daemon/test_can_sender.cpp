@@ -64,7 +64,8 @@ TEST(CanSender, MissingInterfaceIsDownAndRetriedEverySecond) {
   FakeSocket sock;
   sock.open_default = -ENODEV;
   std::vector<std::string> logs;
-  CanSender sender(CanSenderParams{}, [&](std::string_view m) { logs.emplace_back(m); }, &sock);
+  CanSender sender(
+      CanSenderParams{}, [&](std::string_view m) { logs.emplace_back(m); }, &sock);
   EXPECT_EQ(sender.state(), CanLinkState::down);  // nothing opened before poll
   std::uint64_t seq = 0;
   run_loop(&sender, &seq, 100.0, 3.5);  // t = 100.0 .. 103.495
@@ -180,11 +181,13 @@ TEST(CanSender, OutOfRangeBaseIdIsReported) {
   CanSenderParams p;
   p.base_id = 0x7FF;
   int warnings = 0;
-  CanSender sender(p, [&](std::string_view) { ++warnings; }, &sock);
+  CanSender sender(
+      p, [&](std::string_view) { ++warnings; }, &sock);
   EXPECT_EQ(warnings, 1);
   CanSenderParams good;
   good.base_id = 0x7FD;
-  CanSender ok(good, [&](std::string_view) { ++warnings; }, &sock);
+  CanSender ok(
+      good, [&](std::string_view) { ++warnings; }, &sock);
   EXPECT_EQ(warnings, 1);
 }
 

@@ -79,10 +79,14 @@ TEST(ParseCommand, Errors) {
 }
 
 TEST(ParseCommand, GarbageNeverThrows) {
-  const std::string junk[] = {std::string("\0\xff\xfe", 3), "{{{{", "}\n", "\xc3\x28",
-                              R"({"cmd":"\ud800"})", "1e999999", std::string(5000, '[')};
+  const std::string junk[] = {
+      std::string("\0\xff\xfe", 3), "{{{{", "}\n", "\xc3\x28", R"({"cmd":"\ud800"})", "1e999999",
+      std::string(5000, '[')};
   for (const auto& j : junk) {
-    EXPECT_NO_THROW({ auto r = parse_command(j); (void)r; }) << j;
+    EXPECT_NO_THROW({
+      auto r = parse_command(j);
+      (void)r;
+    }) << j;
   }
 }
 

@@ -155,7 +155,7 @@ TEST(RateGate, SameSeqNeverPassesTwice) {
 TEST(RateGate, NoBurstAfterAGap) {
   RateGate g = make_rate_gate(10.0);
   EXPECT_TRUE(rate_gate_pass(&g, 1, 0.0, 0.005));
-  EXPECT_TRUE(rate_gate_pass(&g, 2, 5.0, 0.005));    // 5 s gap
+  EXPECT_TRUE(rate_gate_pass(&g, 2, 5.0, 0.005));     // 5 s gap
   EXPECT_FALSE(rate_gate_pass(&g, 3, 5.005, 0.005));  // schedule restarted at 5.0
   EXPECT_TRUE(rate_gate_pass(&g, 4, 5.1, 0.005));
 }

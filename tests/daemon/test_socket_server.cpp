@@ -1,8 +1,8 @@
 // SocketServer in-process over a real Unix socket: expectations come from
 // proto/socket-protocol.md (line format, classes, field names, limits), the snapshot
 // time base is synthetic (200 Hz loop), and the client side uses plain syscalls.
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
@@ -13,8 +13,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <regex>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <string>
 #include <vector>
 

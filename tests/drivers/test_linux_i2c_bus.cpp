@@ -32,9 +32,9 @@ struct FakeAdapter {
   dev_t dev = 0;
   ino_t ino = 0;
   unsigned long funcs = 0;
-  int fail_errno = 0;          // every data transfer fails with this errno
-  long slave = -1;             // address set with I2C_SLAVE
-  att::Bus* chip = nullptr;    // where the bytes go
+  int fail_errno = 0;        // every data transfer fails with this errno
+  long slave = -1;           // address set with I2C_SLAVE
+  att::Bus* chip = nullptr;  // where the bytes go
   int smbus_calls = 0;
   int rdwr_calls = 0;
   int rdwr_last_nmsgs = 0;
@@ -114,15 +114,10 @@ extern "C" int ioctl(int fd, unsigned long request, ...) noexcept {
     case I2C_SLAVE:
       g_fake.slave = static_cast<long>(reinterpret_cast<std::uintptr_t>(arg));
       return 0;
-    case I2C_FUNCS:
-      *static_cast<unsigned long*>(arg) = g_fake.funcs;
-      return 0;
-    case I2C_SMBUS:
-      return fake_smbus(static_cast<i2c_smbus_ioctl_data*>(arg));
-    case I2C_RDWR:
-      return fake_rdwr(static_cast<i2c_rdwr_ioctl_data*>(arg));
-    default:
-      return fail_with(ENOTTY);
+    case I2C_FUNCS: *static_cast<unsigned long*>(arg) = g_fake.funcs; return 0;
+    case I2C_SMBUS: return fake_smbus(static_cast<i2c_smbus_ioctl_data*>(arg));
+    case I2C_RDWR: return fake_rdwr(static_cast<i2c_rdwr_ioctl_data*>(arg));
+    default: return fail_with(ENOTTY);
   }
 }
 
@@ -249,11 +244,11 @@ TEST_F(LinuxI2cBusTest, GivenNack_ThenErrorTextNamesTransferDeviceAddressErrno) 
   BusError e = bus->read_block(0x3B, b, 14);
   ASSERT_FALSE(e.ok());
   EXPECT_EQ(e.errno_value, EREMOTEIO);
-  EXPECT_EQ(e.message(), "read 14 bytes at 0x3B from " + path_ + " addr 0x68: " +
-                             std::strerror(EREMOTEIO));
+  EXPECT_EQ(e.message(),
+            "read 14 bytes at 0x3B from " + path_ + " addr 0x68: " + std::strerror(EREMOTEIO));
   BusError w = bus->write_reg(0x6B, 0x80);
-  EXPECT_EQ(w.message(), "write 0x80 to 0x6B on " + path_ + " addr 0x68: " +
-                             std::strerror(EREMOTEIO));
+  EXPECT_EQ(w.message(),
+            "write 0x80 to 0x6B on " + path_ + " addr 0x68: " + std::strerror(EREMOTEIO));
 }
 
 TEST_F(LinuxI2cBusTest, GivenDriverOverLinuxBus_ThenInitAndSamples) {

@@ -206,7 +206,8 @@ TEST(Mpu6050Faults, GivenRegisterChangedBehindDriversBack_ThenRoundRobinFindsItI
   }
   ASSERT_TRUE(noticed);
   EXPECT_LE(cycles, table_registers);
-  EXPECT_TRUE(contains(rig.driver.last_error(), "GYRO_CONFIG (0x1B) changed: expected 0x18 read 0x00"))
+  EXPECT_TRUE(
+      contains(rig.driver.last_error(), "GYRO_CONFIG (0x1B) changed: expected 0x18 read 0x00"))
       << rig.driver.last_error();
   for (int i = 0; i < 60; ++i) rig.step();
   EXPECT_EQ(rig.chip.peek(0x1B), 0x18);
@@ -316,8 +317,7 @@ TEST(Mpu6050Faults, GivenBusErrorMessage_ThenItNamesTransferDeviceAndErrno) {
   rig.chip.faults().error_windows = {{0.0, 1e9}};
   EXPECT_EQ(rig.step().status, ReadStatus::bus_error);
   std::string_view err = rig.driver.last_error();
-  EXPECT_TRUE(contains(err, "read 14 bytes at 0x3B from sim addr 0x68: Remote I/O error"))
-      << err;
+  EXPECT_TRUE(contains(err, "read 14 bytes at 0x3B from sim addr 0x68: Remote I/O error")) << err;
 }
 
 }  // namespace

@@ -11,9 +11,9 @@ namespace {
 
 // Register addresses from the register map (RM-MPU-6000A rev 4.2), written out here
 // rather than taken from the driver's header.
-constexpr std::uint8_t kSmplrtDiv = 0x19, kConfig = 0x1A, kGyroConfig = 0x1B,
-                       kAccelConfig = 0x1C, kSignalPathReset = 0x68, kPwrMgmt1 = 0x6B,
-                       kWhoAmI = 0x75, kAccelXoutH = 0x3B;
+constexpr std::uint8_t kSmplrtDiv = 0x19, kConfig = 0x1A, kGyroConfig = 0x1B, kAccelConfig = 0x1C,
+                       kSignalPathReset = 0x68, kPwrMgmt1 = 0x6B, kWhoAmI = 0x75,
+                       kAccelXoutH = 0x3B;
 
 Mpu6050Config sample_config() {
   Mpu6050Config c;
@@ -56,7 +56,7 @@ TEST(Mpu6050Init, GivenFreshChip_WhenInit_ThenResetSignalPathWhoAmIWakeInDatashe
 TEST(Mpu6050Init, GivenConfig_WhenInit_ThenRegistersHoldDatasheetValues) {
   Rig rig(quiet_scenario(), sample_config());
   ASSERT_TRUE(rig.driver.init()) << rig.driver.last_error();
-  EXPECT_EQ(rig.chip.peek(kPwrMgmt1), 0x01);    // awake, CLKSEL = PLL with X gyro
+  EXPECT_EQ(rig.chip.peek(kPwrMgmt1), 0x01);  // awake, CLKSEL = PLL with X gyro
   EXPECT_EQ(rig.chip.peek(kSmplrtDiv), 4);
   EXPECT_EQ(rig.chip.peek(kConfig), 3);         // DLPF_CFG 3 = 44 Hz accel bandwidth
   EXPECT_EQ(rig.chip.peek(kGyroConfig), 0x08);  // FS_SEL = 1 in bits 4:3

@@ -91,12 +91,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::size_t pos = 0;
   while (pos < size && !eof) {
     const void* stop = std::memchr(data + pos, 0xFF, size - pos);
-    const std::size_t end = stop ? static_cast<std::size_t>(static_cast<const std::uint8_t*>(stop) - data) : size;
+    const std::size_t end =
+        stop ? static_cast<std::size_t>(static_cast<const std::uint8_t*>(stop) - data) : size;
     std::size_t off = pos;
     while (off < end && !eof) {  // the server reads in between, so this never blocks
       const ssize_t n = ::send(fd, data + off, end - off, MSG_NOSIGNAL | MSG_DONTWAIT);
-      if (n > 0) off += static_cast<std::size_t>(n);
-      else if (n < 0 && errno != EAGAIN) eof = true;
+      if (n > 0)
+        off += static_cast<std::size_t>(n);
+      else if (n < 0 && errno != EAGAIN)
+        eof = true;
       fx.server->poll(0);
       drain(fd, &got, &eof);
     }
@@ -110,7 +113,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fx.server->poll(i == 0 ? 0 : 1);
     drain(fd, &got, &eof);
   }
-  if (!eof) std::abort();  // the server must close a connection whose peer closed
+  if (!eof) std::abort();          // the server must close a connection whose peer closed
   if (!got.empty()) std::abort();  // lines are never cut (proto: slow clients)
   ::close(fd);
   for (int i = 0; i < 100 && fx.server->clients() != 0; ++i) fx.server->poll(1);

@@ -80,7 +80,8 @@ std::optional<nlohmann::json> Client::next(int timeout_ms, std::string* line, st
     const ssize_t n = ::recv(fd_, tmp, sizeof tmp, 0);
     if (n < 0 && errno == EINTR) return std::nullopt;
     if (n <= 0) {
-      *error = n == 0 ? "the daemon closed the connection" : std::string("recv: ") + std::strerror(errno);
+      *error = n == 0 ? "the daemon closed the connection"
+                      : std::string("recv: ") + std::strerror(errno);
       return std::nullopt;
     }
     buf_.append(tmp, static_cast<std::size_t>(n));

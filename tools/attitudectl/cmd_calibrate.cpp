@@ -19,9 +19,11 @@ namespace {
 std::string progress_text(const calib::Progress& p, double min_span_c, double elapsed_s) {
   char buf[256];
   std::snprintf(buf, sizeof buf,
-                "%6.0f s  T %6.2f °C  span %5.2f/%.1f °C  bins %zu (%zu..%zu samples)  %+6.2f °C/min  %s  motion segments %zu",
-                elapsed_s, p.temp_c, p.span_c, min_span_c, p.bins, p.bin_min_samples, p.bin_max_samples,
-                p.rate_c_per_min, p.motion ? "MOTION" : "still ", p.motion_segments);
+                "%6.0f s  T %6.2f °C  span %5.2f/%.1f °C  bins %zu (%zu..%zu samples)  %+6.2f "
+                "°C/min  %s  motion segments %zu",
+                elapsed_s, p.temp_c, p.span_c, min_span_c, p.bins, p.bin_min_samples,
+                p.bin_max_samples, p.rate_c_per_min, p.motion ? "MOTION" : "still ",
+                p.motion_segments);
   return buf;
 }
 
@@ -41,7 +43,8 @@ int reload_daemon(RawStream& raw, const std::string& output) {
     }
     const std::string cls = j->value("class", "");
     if (cls == "ERROR") {
-      std::cerr << "attitudectl: reload: daemon: " << j->value("message", std::string("error")) << "\n";
+      std::cerr << "attitudectl: reload: daemon: " << j->value("message", std::string("error"))
+                << "\n";
       return kExitDaemonError;
     }
     if (cls == "RELOAD") break;
@@ -58,14 +61,16 @@ int reload_daemon(RawStream& raw, const std::string& output) {
     auto base = [](const std::string& p) { return p.substr(p.rfind('/') + 1); };
     char a[PATH_MAX], b[PATH_MAX];
     const bool same = file.empty() ? false
-                      : file[0] != '/' ? base(file) == base(output)
-                                       : ::realpath(file.c_str(), a) && ::realpath(output.c_str(), b) &&
-                                             std::string(a) == std::string(b);
+                      : file[0] != '/'
+                          ? base(file) == base(output)
+                          : ::realpath(file.c_str(), a) && ::realpath(output.c_str(), b) &&
+                                std::string(a) == std::string(b);
     if (!same) {
-      std::cerr << "attitudectl: warning: the daemon reloaded, but its tempcal file is \""
-                << file << "\", not " << output << " (set [tempcal] file in attituded.toml)\n";
+      std::cerr << "attitudectl: warning: the daemon reloaded, but its tempcal file is \"" << file
+                << "\", not " << output << " (set [tempcal] file in attituded.toml)\n";
     } else if (!tc.value("loaded", false)) {
-      std::cerr << "attitudectl: warning: the daemon did not load " << output << ": " << tc.value("error", "") << "\n";
+      std::cerr << "attitudectl: warning: the daemon did not load " << output << ": "
+                << tc.value("error", "") << "\n";
       return kExitDaemonError;
     }
     break;
@@ -110,8 +115,8 @@ int run_calibrate(const ClientOptions& c, const CalibrateOptions& o) {
       const auto pr = cal.progress();
       if (elapsed - last_print >= (tty ? 0.25 : 5.0)) {  // a line every 5 s in a log
         last_print = elapsed;
-        std::cerr << (tty ? "\r" : "") << progress_text(pr, o.fit.min_span_c, elapsed) << (tty ? "\033[K" : "\n")
-                  << std::flush;
+        std::cerr << (tty ? "\r" : "") << progress_text(pr, o.fit.min_span_c, elapsed)
+                  << (tty ? "\033[K" : "\n") << std::flush;
       }
       if (pr.span_c >= o.fit.min_span_c && o.fit.min_span_c > 0) {
         why = "temperature span reached";
@@ -126,7 +131,8 @@ int run_calibrate(const ClientOptions& c, const CalibrateOptions& o) {
     std::cerr << "attitudectl: warning: " << raw.gaps().gaps << " seq gap(s) in the RAW stream (~"
               << raw.gaps().missing << " samples missed)\n";
   std::cerr << calib::motion_report(cal);
-  const int rc = write_tempcal_fit(cal, o.fit, false, "attituded RAW stream (" + c.socket + ")", nullptr);
+  const int rc =
+      write_tempcal_fit(cal, o.fit, false, "attituded RAW stream (" + c.socket + ")", nullptr);
   if (rc != 0 || !o.reload) return rc;
   return reload_daemon(raw, o.fit.output);
 }

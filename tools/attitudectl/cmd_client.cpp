@@ -43,7 +43,8 @@ double elem(const nlohmann::json& j, const char* key, std::size_t i) {
 
 std::string raw_text(const nlohmann::json& j) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "t %.3f  accel %7.4f %7.4f %7.4f g  gyro %8.3f %8.3f %8.3f °/s  %6.2f °C",
+  std::snprintf(buf, sizeof buf,
+                "t %.3f  accel %7.4f %7.4f %7.4f g  gyro %8.3f %8.3f %8.3f °/s  %6.2f °C",
                 j.value("t", NAN), elem(j, "accel", 0), elem(j, "accel", 1), elem(j, "accel", 2),
                 elem(j, "gyro", 0), elem(j, "gyro", 1), elem(j, "gyro", 2), j.value("temp", NAN));
   return buf;
@@ -55,9 +56,11 @@ void print_table(const nlohmann::json& j, const std::string& prefix) {
     if (it->is_object()) {
       print_table(*it, key);
     } else if (it->is_array() && !it->empty() && (*it)[0].is_object()) {
-      for (std::size_t i = 0; i < it->size(); ++i) print_table((*it)[i], key + "[" + std::to_string(i) + "]");
+      for (std::size_t i = 0; i < it->size(); ++i)
+        print_table((*it)[i], key + "[" + std::to_string(i) + "]");
     } else if (key != "class") {
-      std::printf("%-34s %s\n", key.c_str(), it->is_string() ? it->get<std::string>().c_str() : it->dump().c_str());
+      std::printf("%-34s %s\n", key.c_str(),
+                  it->is_string() ? it->get<std::string>().c_str() : it->dump().c_str());
     }
   }
 }
@@ -131,7 +134,8 @@ int run_stream(const ClientOptions& o, const StreamOptions& s, bool raw) {
   while (!g_stop) {
     timespec t{};
     clock_gettime(CLOCK_MONOTONIC, &t);
-    const double elapsed = static_cast<double>(t.tv_sec - t0.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec - t0.tv_nsec);
+    const double elapsed = static_cast<double>(t.tv_sec - t0.tv_sec) +
+                           1e-9 * static_cast<double>(t.tv_nsec - t0.tv_nsec);
     if (elapsed >= t_end || (s.count > 0 && n >= s.count)) break;
     auto j = c.next(200, &line, &err);
     if (!j) {
@@ -146,9 +150,12 @@ int run_stream(const ClientOptions& o, const StreamOptions& s, bool raw) {
     }
     if (cls != want) continue;
     ++n;
-    if (o.json) std::cout << line << "\n" << std::flush;
-    else if (tty) std::cout << "\r" << attitude_text(*j) << "\033[K" << std::flush;
-    else std::cout << (raw ? raw_text(*j) : attitude_text(*j)) << "\n" << std::flush;
+    if (o.json)
+      std::cout << line << "\n" << std::flush;
+    else if (tty)
+      std::cout << "\r" << attitude_text(*j) << "\033[K" << std::flush;
+    else
+      std::cout << (raw ? raw_text(*j) : attitude_text(*j)) << "\n" << std::flush;
   }
   if (tty) std::cout << "\n";
   return 0;

@@ -35,17 +35,21 @@ int write_tempcal_fit(const calib::Calibrator& cal, const FitCommon& o, bool two
   const double span = fit->t_max_c - fit->t_min_c;
   if (span < o.min_span_c) {
     char buf[256];
-    std::snprintf(buf, sizeof buf,
-                  "the temperature span %.2f degC (%.2f..%.2f) is narrower than --min-span %.1f degC",
-                  span, fit->t_min_c, fit->t_max_c, o.min_span_c);
+    std::snprintf(
+        buf, sizeof buf,
+        "the temperature span %.2f degC (%.2f..%.2f) is narrower than --min-span %.1f degC", span,
+        fit->t_min_c, fit->t_max_c, o.min_span_c);
     if (!o.force) {
       std::cerr << "attitudectl: " << buf << ": " << o.output
-                << " not written (a fit over a narrow range extrapolates badly; use --force to write it anyway)\n";
+                << " not written (a fit over a narrow range extrapolates badly; use --force to "
+                   "write it anyway)\n";
       return 1;
     }
     std::cerr << "attitudectl: warning: " << buf << "; written anyway (--force)\n";
   }
-  if (!write_file_atomic(o.output, format_tempcal(calib::to_tempcal(*fit), calib::fit_comment(*fit, source)), &err)) {
+  if (!write_file_atomic(o.output,
+                         format_tempcal(calib::to_tempcal(*fit), calib::fit_comment(*fit, source)),
+                         &err)) {
     std::cerr << "attitudectl: " << err << "\n";
     return 1;
   }

@@ -25,7 +25,8 @@ std::string dir_of(const std::string& path) {
 }
 
 // fsync, close, rename over `path`, fsync the directory. False with *error.
-bool finish_part(std::FILE* f, const std::string& part, const std::string& path, std::string* error) {
+bool finish_part(std::FILE* f, const std::string& part, const std::string& path,
+                 std::string* error) {
   bool ok = std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
   ok = (std::fclose(f) == 0) && ok;
   if (!ok || ::rename(part.c_str(), path.c_str()) != 0) {
@@ -51,7 +52,8 @@ int run_record(const ClientOptions& c, const RecordOptions& o) {
   const int fd = ::mkstemp(part.data());
   std::FILE* f = fd >= 0 ? ::fdopen(fd, "w") : nullptr;
   if (!f) {
-    std::cerr << "attitudectl: cannot create " << part << " beside " << o.output << ": " << std::strerror(errno) << "\n";
+    std::cerr << "attitudectl: cannot create " << part << " beside " << o.output << ": "
+              << std::strerror(errno) << "\n";
     if (fd >= 0) ::close(fd);
     return 1;
   }
@@ -59,7 +61,8 @@ int run_record(const ClientOptions& c, const RecordOptions& o) {
   std::fprintf(f, "%s\n", kRawCsvHeader);
 
   const bool tty = isatty(STDERR_FILENO) == 1;
-  std::cerr << "recording RAW at " << (raw.rate_hz() > 0 ? std::to_string(raw.rate_hz()) + " Hz" : "every sample")
+  std::cerr << "recording RAW at "
+            << (raw.rate_hz() > 0 ? std::to_string(raw.rate_hz()) + " Hz" : "every sample")
             << " to " << o.output << (o.duration_s > 0 ? "" : "; Ctrl-C stops") << "\n";
   const double t0 = monotonic_s();
   double last_print = -1e9, temp_min = INFINITY, temp_max = -INFINITY, temp = NAN;
@@ -71,13 +74,15 @@ int run_record(const ClientOptions& c, const RecordOptions& o) {
     if (o.duration_s > 0 && elapsed >= o.duration_s) break;
     const auto r = raw.next(200, &s, &err);
     if (r == RawStream::Next::error) {
-      std::cerr << (tty ? "\n" : "") << "attitudectl: " << err << "; recording stopped, keeping " << n << " samples\n";
+      std::cerr << (tty ? "\n" : "") << "attitudectl: " << err << "; recording stopped, keeping "
+                << n << " samples\n";
       rc = kExitNoDaemon;
       break;
     }
     if (r == RawStream::Next::sample) {
-      std::fprintf(f, "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f\n", s.t_s, s.accel_g.x(), s.accel_g.y(),
-                   s.accel_g.z(), s.gyro_dps.x(), s.gyro_dps.y(), s.gyro_dps.z(), s.temp_c);
+      std::fprintf(f, "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f\n", s.t_s, s.accel_g.x(),
+                   s.accel_g.y(), s.accel_g.z(), s.gyro_dps.x(), s.gyro_dps.y(), s.gyro_dps.z(),
+                   s.temp_c);
       ++n;
       temp = s.temp_c;
       temp_min = std::min(temp_min, temp);
@@ -87,8 +92,8 @@ int run_record(const ClientOptions& c, const RecordOptions& o) {
     if (elapsed - last_print >= (tty ? 0.25 : 10.0)) {
       last_print = elapsed;
       char buf[200];
-      std::snprintf(buf, sizeof buf, "%8.1f s  %9zu samples  %7.2f °C  seq gaps %zu", elapsed, n, temp,
-                    raw.gaps().gaps);
+      std::snprintf(buf, sizeof buf, "%8.1f s  %9zu samples  %7.2f °C  seq gaps %zu", elapsed, n,
+                    temp, raw.gaps().gaps);
       std::cerr << (tty ? "\r" : "") << buf << (tty ? "\033[K" : "\n") << std::flush;
     }
   }
@@ -110,14 +115,18 @@ int run_record(const ClientOptions& c, const RecordOptions& o) {
     return 1;
   }
   char buf[256];
-  std::snprintf(buf, sizeof buf, "record: %zu samples in %.1f s, %.2f..%.2f °C, %zu seq gap(s) (~%llu samples missed)",
-                n, monotonic_s() - t0, temp_min, temp_max, raw.gaps().gaps,
-                static_cast<unsigned long long>(raw.gaps().missing));
+  std::snprintf(
+      buf, sizeof buf,
+      "record: %zu samples in %.1f s, %.2f..%.2f °C, %zu seq gap(s) (~%llu samples missed)", n,
+      monotonic_s() - t0, temp_min, temp_max, raw.gaps().gaps,
+      static_cast<unsigned long long>(raw.gaps().missing));
   std::cerr << buf << "; wrote " << o.output << "\n";
   if (raw.gaps().gaps)
     std::cerr << "attitudectl: warning: the RAW stream had gaps (slow client or daemon restart); "
                  "see stats socket.dropped_messages and loop.stream_overruns\n";
-  if (raw.skipped()) std::cerr << "attitudectl: warning: " << raw.skipped() << " RAW lines without numeric values skipped\n";
+  if (raw.skipped())
+    std::cerr << "attitudectl: warning: " << raw.skipped()
+              << " RAW lines without numeric values skipped\n";
   return rc;
 }
 

@@ -7,7 +7,7 @@
 namespace att::calib {
 struct FitResult;
 class Calibrator;
-}
+}  // namespace att::calib
 
 namespace att::ctl {
 
@@ -22,7 +22,7 @@ int run_replay(const ReplayOptions& o);
 // Exit codes of the client commands.
 inline constexpr int kExitDaemonError = 1;  // the daemon answered ERROR
 inline constexpr int kExitUsage = 2;
-inline constexpr int kExitNoDaemon = 3;     // cannot connect, or the connection broke
+inline constexpr int kExitNoDaemon = 3;  // cannot connect, or the connection broke
 
 struct ClientOptions {
   std::string socket = "/run/attituded/attituded.sock";
@@ -30,8 +30,8 @@ struct ClientOptions {
 };
 struct StreamOptions {
   double rate_hz = 10.0;
-  std::uint64_t count = 0;   // stop after this many messages (0 = never)
-  double duration_s = 0.0;   // stop after this long (0 = never)
+  std::uint64_t count = 0;  // stop after this many messages (0 = never)
+  double duration_s = 0.0;  // stop after this long (0 = never)
 };
 int run_get(const ClientOptions& o);
 int run_stats(const ClientOptions& o);
@@ -42,9 +42,9 @@ int plot_replay(const std::string& att_csv, const std::string& png);
 
 // Temperature calibration (calib/calib.hpp holds the logic).
 struct RecordOptions {
-  std::string output;        // raw CSV in the replay format
-  double duration_s = 0.0;   // stop after this long (0 = until Ctrl-C)
-  double rate_hz = 0.0;      // RAW rate (0 = every sample)
+  std::string output;       // raw CSV in the replay format
+  double duration_s = 0.0;  // stop after this long (0 = until Ctrl-C)
+  double rate_hz = 0.0;     // RAW rate (0 = every sample)
 };
 int run_record(const ClientOptions& c, const RecordOptions& o);
 struct FitCommon {
@@ -63,9 +63,9 @@ struct CalibrateOptions {
 int run_calibrate(const ClientOptions& c, const CalibrateOptions& o);
 struct FitOptions {
   FitCommon fit;
-  std::string input;               // raw CSV, - for stdin
-  std::string plot;                // PNG of bias against temperature with the fit
-  std::vector<double> two_point;   // T1 T2 (degC): the seed's two-point line instead
+  std::string input;              // raw CSV, - for stdin
+  std::string plot;               // PNG of bias against temperature with the fit
+  std::vector<double> two_point;  // T1 T2 (degC): the seed's two-point line instead
 };
 int run_fit(const FitOptions& o);
 int plot_fit(const calib::FitResult& fit, const std::string& png);

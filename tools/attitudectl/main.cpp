@@ -13,7 +13,8 @@ int main(int argc, char** argv) {
   r->add_option("--input,-i", replay.input, "raw CSV (t_s,ax_g,...,temp_c), - for stdin")
       ->required();
   r->add_option("--output,-o", replay.output, "attitude CSV, - for stdout")->required();
-  r->add_option("--config,-c", replay.config, "attituded.toml (only [filter], [sensor], [tempcal] used)");
+  r->add_option("--config,-c", replay.config,
+                "attituded.toml (only [filter], [sensor], [tempcal] used)");
   r->add_option("--plot", replay.plot, "write a PNG: accel-only angle against the filter output");
 
   att::ctl::ClientOptions client;
@@ -27,14 +28,16 @@ int main(int argc, char** argv) {
   auto* raw = app.add_subcommand("raw", "stream raw chip-frame samples (uncompensated)");
   for (auto [sub, opt] : {std::pair{watch, &watch_opt}, std::pair{raw, &raw_opt}}) {
     sub->add_option("--rate,-r", opt->rate_hz, "messages per second (up to the loop rate)")
-        ->capture_default_str()->check(CLI::Range(0.1, 1000.0));
+        ->capture_default_str()
+        ->check(CLI::Range(0.1, 1000.0));
     sub->add_option("--count,-n", opt->count, "stop after N messages");
     sub->add_option("--duration,-d", opt->duration_s, "stop after S seconds");
   }
 
   att::ctl::RecordOptions record;
   auto* rec = app.add_subcommand("record", "record the RAW stream to a raw CSV (replay format)");
-  rec->add_option("--output,-o", record.output, "raw CSV, written atomically at the end")->required();
+  rec->add_option("--output,-o", record.output, "raw CSV, written atomically at the end")
+      ->required();
   rec->add_option("--duration,-d", record.duration_s, "stop after S seconds (default: Ctrl-C)")
       ->check(CLI::PositiveNumber);
   rec->add_option("--rate,-r", record.rate_hz, "samples per second (default: every sample)")
@@ -46,22 +49,30 @@ int main(int argc, char** argv) {
   auto* fit_cmd = app.add_subcommand("fit", "fit a tempcal file offline from a raw CSV recording");
   for (auto [sub, opt] : {std::pair{cal, &calibrate.fit}, std::pair{fit_cmd, &fit.fit}}) {
     sub->add_option("--output,-o", opt->output, "tempcal TOML, written atomically")->required();
-    sub->add_option("--order", opt->order, "polynomial order per axis")->capture_default_str()
+    sub->add_option("--order", opt->order, "polynomial order per axis")
+        ->capture_default_str()
         ->check(CLI::Range(1, 3));
-    sub->add_option("--bin", opt->bin_c, "temperature bin width, degC")->capture_default_str()
+    sub->add_option("--bin", opt->bin_c, "temperature bin width, degC")
+        ->capture_default_str()
         ->check(CLI::Range(0.01, 10.0));
     sub->add_option("--min-span", opt->min_span_c, "refuse a fit over a narrower range, degC")
-        ->capture_default_str()->check(CLI::NonNegativeNumber);
+        ->capture_default_str()
+        ->check(CLI::NonNegativeNumber);
     sub->add_flag("--force", opt->force, "write the fit even when the span is too narrow");
   }
-  cal->add_option("--max-duration", calibrate.max_duration_s, "stop after S seconds even below the span")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+  cal->add_option("--max-duration", calibrate.max_duration_s,
+                  "stop after S seconds even below the span")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cal->add_option("--rate,-r", calibrate.rate_hz, "samples per second (default: every sample)")
       ->check(CLI::Range(0.1, 1000.0));
   cal->add_flag("--reload", calibrate.reload, "ask the daemon to load the new file");
-  fit_cmd->add_option("--input,-i", fit.input, "raw CSV (t_s,ax_g,...,temp_c), - for stdin")->required();
+  fit_cmd->add_option("--input,-i", fit.input, "raw CSV (t_s,ax_g,...,temp_c), - for stdin")
+      ->required();
   fit_cmd->add_option("--plot", fit.plot, "write a PNG: bias against temperature with the fit");
-  fit_cmd->add_option("--two-point", fit.two_point, "the seed's line through the bias averaged at T1 and T2 (degC)")
+  fit_cmd
+      ->add_option("--two-point", fit.two_point,
+                   "the seed's line through the bias averaged at T1 and T2 (degC)")
       ->expected(2);
 
   try {

@@ -44,7 +44,8 @@ bool write_plain(const std::string& path, const std::string& text) {
 
 // Runs `gnuplot script` with `files` (name, content) beside it; the script draws to
 // the file "out.png" in that directory (it is given the directory as `dir`).
-int run_gnuplot(const std::string& script_body, const std::vector<std::pair<std::string, std::string>>& files,
+int run_gnuplot(const std::string& script_body,
+                const std::vector<std::pair<std::string, std::string>>& files,
                 const std::string& png) {
   TempDir dir;
   const char* tmp = std::getenv("TMPDIR");
@@ -89,7 +90,8 @@ int run_gnuplot(const std::string& script_body, const std::vector<std::pair<std:
   }
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     std::cerr << "attitudectl: --plot " << png << ": gnuplot failed ("
-              << (WIFEXITED(status) ? "exit " + std::to_string(WEXITSTATUS(status)) : std::string("killed"))
+              << (WIFEXITED(status) ? "exit " + std::to_string(WEXITSTATUS(status))
+                                    : std::string("killed"))
               << ")\n";
     return 1;
   }
@@ -119,8 +121,8 @@ constexpr const char* kTerminal =
 int plot_fit(const calib::FitResult& fit, const std::string& png) {
   std::ostringstream s;
   s << kTerminal;
-  s << "set multiplot layout 3,1 title 'Gyro zero-rate drift against chip temperature (" << fit.method
-    << ")'\n";
+  s << "set multiplot layout 3,1 title 'Gyro zero-rate drift against chip temperature ("
+    << fit.method << ")'\n";
   s << "set xlabel 'chip temperature (°C)'\nset key outside right top box\n";
   static constexpr char kAxes[] = {'X', 'Y', 'Z'};
   const bool band = fit.points.size() > 2;
@@ -130,24 +132,30 @@ int plot_fit(const calib::FitResult& fit, const std::string& png) {
     s << "set ylabel 'gyro " << kAxes[i] << " bias (m°/s)'\n";
     s << "plot ";
     if (band)
-      s << "dir.'/curve.dat' using 1:($" << col << "-" << rms_mdps << "):($" << col << "+" << rms_mdps
-        << ") with filledcurves fc rgb '#c6dbef' title sprintf('±RMS %.2f m°/s', " << rms_mdps << "), ";
+      s << "dir.'/curve.dat' using 1:($" << col << "-" << rms_mdps << "):($" << col << "+"
+        << rms_mdps << ") with filledcurves fc rgb '#c6dbef' title sprintf('±RMS %.2f m°/s', "
+        << rms_mdps << "), ";
     s << "dir.'/points.dat' using 1:" << col << " with points pt 7 ps 0.6 lc rgb '#08519c' title '"
       << (band ? "bin mean" : "averaged bias") << "', ";
     s << "dir.'/curve.dat' using 1:" << col << " with lines lw 2 lc rgb '#cb181d' title 'fit'\n";
   }
   s << "unset multiplot\n";
-  return run_gnuplot(s.str(), {{"points.dat", calib::fit_points_table(fit)}, {"curve.dat", calib::fit_curve_table(fit, 200)}},
+  return run_gnuplot(s.str(),
+                     {{"points.dat", calib::fit_points_table(fit)},
+                      {"curve.dat", calib::fit_curve_table(fit, 200)}},
                      png);
 }
 
 int plot_replay(const std::string& att_csv, const std::string& png) {
   const std::string header = att_csv.substr(0, att_csv.find('\n'));
   const int t = calib::csv_column(header, "t_s");
-  const int roll = calib::csv_column(header, "roll_deg"), pitch = calib::csv_column(header, "pitch_deg");
-  const int acc_roll = calib::csv_column(header, "acc_roll_deg"), acc_pitch = calib::csv_column(header, "acc_pitch_deg");
+  const int roll = calib::csv_column(header, "roll_deg"),
+            pitch = calib::csv_column(header, "pitch_deg");
+  const int acc_roll = calib::csv_column(header, "acc_roll_deg"),
+            acc_pitch = calib::csv_column(header, "acc_pitch_deg");
   if (!t || !roll || !pitch || !acc_roll || !acc_pitch) {
-    std::cerr << "attitudectl: --plot: replay output lacks the t_s/roll/pitch/acc_roll/acc_pitch columns\n";
+    std::cerr << "attitudectl: --plot: replay output lacks the t_s/roll/pitch/acc_roll/acc_pitch "
+                 "columns\n";
     return 1;
   }
   if (att_csv.find('\n') == std::string::npos || att_csv.find('\n') + 1 >= att_csv.size()) {
@@ -159,12 +167,13 @@ int plot_replay(const std::string& att_csv, const std::string& png) {
   s << "set datafile separator ','\n";
   s << "set multiplot layout 2,1 title 'Accelerometer-only angle against the filter output'\n";
   s << "set xlabel 'time (s)'\nset key outside right top box\n";
-  for (auto [name, acc, filt] : {std::tuple{"roll", acc_roll, roll}, std::tuple{"pitch", acc_pitch, pitch}}) {
+  for (auto [name, acc, filt] :
+       {std::tuple{"roll", acc_roll, roll}, std::tuple{"pitch", acc_pitch, pitch}}) {
     s << "set ylabel '" << name << " (°)'\n";
-    s << "plot dir.'/att.csv' skip 1 using " << t << ":" << acc << " with lines lw 1 lc rgb '#9ecae1' title '"
-      << name << " from the accelerometer', ";
-    s << "dir.'/att.csv' skip 1 using " << t << ":" << filt << " with lines lw 2 lc rgb '#cb181d' title '" << name
-      << " from the filter'\n";
+    s << "plot dir.'/att.csv' skip 1 using " << t << ":" << acc
+      << " with lines lw 1 lc rgb '#9ecae1' title '" << name << " from the accelerometer', ";
+    s << "dir.'/att.csv' skip 1 using " << t << ":" << filt
+      << " with lines lw 2 lc rgb '#cb181d' title '" << name << " from the filter'\n";
   }
   s << "unset multiplot\n";
   return run_gnuplot(s.str(), {{"att.csv", att_csv}}, png);

@@ -87,7 +87,8 @@ RawStream::Next RawStream::next(int timeout_ms, ImuSample* out, std::string* err
   if (cls != "RAW") return Next::idle;
   const auto& a = (*j)["accel"];
   const auto& g = (*j)["gyro"];
-  if (!a.is_array() || a.size() != 3 || !g.is_array() || g.size() != 3 || !j->contains("t") || !j->contains("temp")) {
+  if (!a.is_array() || a.size() != 3 || !g.is_array() || g.size() != 3 || !j->contains("t") ||
+      !j->contains("temp")) {
     *error = "daemon sent a RAW line without t/accel/gyro/temp: " + line;
     return Next::error;
   }

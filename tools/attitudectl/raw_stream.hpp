@@ -20,7 +20,7 @@ class RawStream {
   // (connection lost, daemon ERROR).
   Next next(int timeout_ms, ImuSample* out, std::string* error);
   const calib::SeqGaps& gaps() const { return gaps_; }
-  double rate_hz() const { return rate_hz_; }       // effective stream rate, Hz
+  double rate_hz() const { return rate_hz_; }  // effective stream rate, Hz
   double loop_rate_hz() const { return loop_rate_hz_; }
   Client& client() { return client_; }
   std::size_t skipped() const { return skipped_; }  // RAW lines with non-numeric values

@@ -68,9 +68,8 @@ class CsvFile {
   }
   // A row is malformed when it has a different number of fields than the header.
   bool check_width(const std::vector<std::string_view>& fields) {
-    return fields.size() == width_ ||
-           fail("expected " + std::to_string(width_) + " fields, got " +
-                std::to_string(fields.size()));
+    return fields.size() == width_ || fail("expected " + std::to_string(width_) + " fields, got " +
+                                           std::to_string(fields.size()));
   }
   bool number(const std::vector<std::string_view>& fields, std::size_t col, double* out) {
     return parse_double(fields[col], out) ||

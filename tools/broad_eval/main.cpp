@@ -50,7 +50,8 @@ int main(int argc, char** argv) {
                  "Gyro increment rule: rectangle w[n-1]*dt, trapezoid (w[n-1]+w[n])/2*dt, "
                  "interval w[n]*dt (default: the FilterParams default)")
       ->transform(CLI::CheckedTransformer(integrations, CLI::ignore_case));
-  app.add_option("--tau", tau_s, "Accelerometer time constant tau_s, s")->check(CLI::PositiveNumber);
+  app.add_option("--tau", tau_s, "Accelerometer time constant tau_s, s")
+      ->check(CLI::PositiveNumber);
   app.add_option("--k", k, "Per-step blend gain k (overrides --tau)")->check(CLI::Range(0.0, 1.0));
   app.add_option("--ref", ref_path, "reference_errors.csv (default: beside the first trial)");
   app.add_option("files", files, "Trial CSV files")->required();

@@ -4,8 +4,8 @@
 #   cppcheck (warning, performance, portability; --error-exitcode).
 # Uses compile_commands.json of a clang configure in build-tidy (nothing is compiled).
 # Usage: tools/ci/static-analysis.sh [--format] [build-dir]
-#   --format  also check clang-format-14 (.clang-format) on the C++ sources; off by
-#             default until the tree has been formatted once.
+#   --format  also check clang-format-14 (.clang-format) on the C++ sources (tools/test.sh
+#             passes it; the tree is formatted).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 format=0

@@ -88,12 +88,9 @@ void lowpass_coeffs(double tau_s, double dt_s, double* b0, double* b1, double* b
 // (see Integration in filter.hpp).
 Vec3 increment_rate(Integration rule, const Vec3& prev_dps, const Vec3& cur_dps) {
   switch (rule) {
-    case Integration::rectangle:
-      return prev_dps;
-    case Integration::interval:
-      return cur_dps;
-    case Integration::trapezoid:
-      break;
+    case Integration::rectangle: return prev_dps;
+    case Integration::interval: return cur_dps;
+    case Integration::trapezoid: break;
   }
   return 0.5 * (prev_dps + cur_dps);
 }
@@ -138,9 +135,7 @@ void Filter::reset() {
   rest_time_s_ = 0.0;
 }
 
-double Filter::gain(double dt) const {
-  return params_.k ? *params_.k : dt / (params_.tau_s + dt);
-}
+double Filter::gain(double dt) const { return params_.k ? *params_.k : dt / (params_.tau_s + dt); }
 
 FilterOutput Filter::update(const ImuSample& body) {
   Reject why = Reject::none;

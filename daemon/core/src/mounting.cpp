@@ -77,8 +77,9 @@ std::optional<Mounting> Mounting::from_matrix(const Eigen::Matrix3d& r, std::str
   }
   const double orth = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (orth > 1e-6) {
-    if (error) *error = "rotation matrix is not orthonormal (max |R^T R - I| = " +
-                        std::to_string(orth) + ")";
+    if (error)
+      *error =
+          "rotation matrix is not orthonormal (max |R^T R - I| = " + std::to_string(orth) + ")";
     return std::nullopt;
   }
   if (r.determinant() < 0.0) {

@@ -36,7 +36,8 @@ std::optional<PolyFit> fit_poly(std::span<const double> temp_c, std::span<const 
     if (error) *error = m;
     return std::nullopt;
   };
-  if (order < 0 || order > 3) return fail("polynomial order must be 0..3, got " + std::to_string(order));
+  if (order < 0 || order > 3)
+    return fail("polynomial order must be 0..3, got " + std::to_string(order));
   if (temp_c.size() != bias_dps.size()) return fail("temperature and bias sample counts differ");
   const std::size_t n = temp_c.size();
   std::set<double> distinct;

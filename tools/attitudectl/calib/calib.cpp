@@ -156,14 +156,16 @@ std::optional<FitResult> Calibrator::fit(std::string* error) const {
     if (b.n >= p_.min_bin_samples) used.push_back(&b);
   const auto need = static_cast<std::size_t>(std::max(p_.order, 0)) + 1;
   if (used.size() < need) {
-    *error = "only " + std::to_string(used.size()) + " temperature bin(s) of " + fmt("%g", p_.bin_c) +
-             " degC with at least " + std::to_string(p_.min_bin_samples) + " still samples; order " +
-             std::to_string(p_.order) + " needs " + std::to_string(need) +
+    *error = "only " + std::to_string(used.size()) + " temperature bin(s) of " +
+             fmt("%g", p_.bin_c) + " degC with at least " + std::to_string(p_.min_bin_samples) +
+             " still samples; order " + std::to_string(p_.order) + " needs " +
+             std::to_string(need) +
              " (record over a wider temperature range, or keep the sensor still)";
     return std::nullopt;
   }
   FitResult r;
-  r.method = "least squares, order " + std::to_string(p_.order) + ", bins of " + fmt("%g", p_.bin_c) + " degC";
+  r.method = "least squares, order " + std::to_string(p_.order) + ", bins of " +
+             fmt("%g", p_.bin_c) + " degC";
   r.t_min_c = INFINITY;
   r.t_max_c = -INFINITY;
   std::vector<double> temps;
@@ -187,7 +189,8 @@ std::optional<FitResult> Calibrator::fit(std::string* error) const {
     a.poly = f->poly;
     a.residual_rms_dps = f->residual_rms;
     for (std::size_t j = 0; j < temps.size(); ++j)
-      a.residual_max_dps = std::max(a.residual_max_dps, std::fabs(bias[i][j] - eval_poly(a.poly, temps[j])));
+      a.residual_max_dps =
+          std::max(a.residual_max_dps, std::fabs(bias[i][j] - eval_poly(a.poly, temps[j])));
     a.noise_std_dps = dof > 0 ? std::sqrt(ss[static_cast<Eigen::Index>(i)] / dof) : 0.0;
   }
   return r;
@@ -208,8 +211,9 @@ std::optional<FitResult> Calibrator::fit_two_point(std::string* error) const {
   for (std::size_t k = 0; k < 2; ++k) {
     if (probes_[k].n >= p_.min_bin_samples) continue;
     const double t = k == 0 ? t1 : t2;
-    *error = "only " + std::to_string(probes_[k].n) + " still samples within +-" + fmt("%g", 0.5 * p_.bin_c) +
-             " degC of " + fmt("%g", t) + " degC (need " + std::to_string(p_.min_bin_samples) + ")";
+    *error = "only " + std::to_string(probes_[k].n) + " still samples within +-" +
+             fmt("%g", 0.5 * p_.bin_c) + " degC of " + fmt("%g", t) + " degC (need " +
+             std::to_string(p_.min_bin_samples) + ")";
     if (pr.bins) {
       double lo = INFINITY, hi = -INFINITY;
       for (const auto& [key, b] : bins_) lo = std::min(lo, b.t_min_c), hi = std::max(hi, b.t_max_c);
@@ -218,7 +222,8 @@ std::optional<FitResult> Calibrator::fit_two_point(std::string* error) const {
     return std::nullopt;
   }
   FitResult r;
-  r.method = "two-point at " + fmt("%g", t1) + " and " + fmt("%g", t2) + " degC (+-" + fmt("%g", 0.5 * p_.bin_c) + ")";
+  r.method = "two-point at " + fmt("%g", t1) + " and " + fmt("%g", t2) + " degC (+-" +
+             fmt("%g", 0.5 * p_.bin_c) + ")";
   const std::array<double, 2> temps = {probes_[0].mean_temp_c(), probes_[1].mean_temp_c()};
   for (std::size_t k = 0; k < 2; ++k) {
     r.points.push_back({temps[k], probes_[k].mean_gyro_dps(), probes_[k].n});
@@ -243,7 +248,8 @@ std::optional<FitResult> Calibrator::fit_two_point(std::string* error) const {
 
 Tempcal to_tempcal(const FitResult& fit) {
   Tempcal cal;
-  for (std::size_t i = 0; i < 3; ++i) cal.gyro[i] = AxisTempcal{fit.axes[i].poly, fit.t_min_c, fit.t_max_c};
+  for (std::size_t i = 0; i < 3; ++i)
+    cal.gyro[i] = AxisTempcal{fit.axes[i].poly, fit.t_min_c, fit.t_max_c};
   return cal;
 }
 
@@ -254,41 +260,45 @@ std::string fit_report(const FitResult& fit) {
     const AxisFit& a = fit.axes[i];
     o << "gyro " << kAxes[i] << ": b(T) =";
     for (std::size_t j = 0; j < a.poly.size(); ++j) {
-      o << (j ? (a.poly[j] < 0 ? " - " : " + ") : " ") << fmt("%.6g", j ? std::fabs(a.poly[j]) : a.poly[j]);
+      o << (j ? (a.poly[j] < 0 ? " - " : " + ") : " ")
+        << fmt("%.6g", j ? std::fabs(a.poly[j]) : a.poly[j]);
       if (j == 1) o << " T";
       if (j > 1) o << " T^" << j;
     }
     o << " deg/s";
     if (fit.points.size() > 2)
-      o << "; residual RMS " << fmt("%.4f", a.residual_rms_dps) << " deg/s (max " << fmt("%.4f", a.residual_max_dps)
-        << "), noise " << fmt("%.4f", a.noise_std_dps) << " deg/s";
+      o << "; residual RMS " << fmt("%.4f", a.residual_rms_dps) << " deg/s (max "
+        << fmt("%.4f", a.residual_max_dps) << "), noise " << fmt("%.4f", a.noise_std_dps)
+        << " deg/s";
     o << "\n";
   }
   o << "range " << fmt("%.2f", fit.t_min_c) << ".." << fmt("%.2f", fit.t_max_c) << " degC ("
-    << fmt("%.2f", fit.t_max_c - fit.t_min_c) << " degC), " << fit.points.size() << " points, " << fit.samples
-    << " still samples; " << fit.method << "\n";
+    << fmt("%.2f", fit.t_max_c - fit.t_min_c) << " degC), " << fit.points.size() << " points, "
+    << fit.samples << " still samples; " << fit.method << "\n";
   return o.str();
 }
 
 std::string motion_report(const Calibrator& cal) {
   const Progress pr = cal.progress();
-  std::string o = "motion: " + std::to_string(cal.motion_segments().size()) + " segment(s) rejected, " +
-                  std::to_string(pr.rejected) + " of " + std::to_string(pr.samples) +
+  std::string o = "motion: " + std::to_string(cal.motion_segments().size()) +
+                  " segment(s) rejected, " + std::to_string(pr.rejected) + " of " +
+                  std::to_string(pr.samples) +
                   " samples discarded (with one guard window each side)\n";
   for (const auto& s : cal.motion_segments())
-    o += "  motion " + fmt("%.2f", s.t_start_s) + ".." + fmt("%.2f", s.t_end_s) + " s (" + std::to_string(s.samples) +
-         " samples)\n";
+    o += "  motion " + fmt("%.2f", s.t_start_s) + ".." + fmt("%.2f", s.t_end_s) + " s (" +
+         std::to_string(s.samples) + " samples)\n";
   return o;
 }
 
 std::string fit_comment(const FitResult& fit, const std::string& source) {
   std::ostringstream o;
   o << "Gyro zero-rate drift over temperature, from attitudectl (" << fit.method << ")\n";
-  o << "source: " << source << "; " << fit.samples << " still samples, " << fit.points.size() << " points\n";
+  o << "source: " << source << "; " << fit.samples << " still samples, " << fit.points.size()
+    << " points\n";
   if (fit.points.size() > 2) {
     o << "residual RMS x/y/z: " << fmt("%.2f", 1e3 * fit.axes[0].residual_rms_dps) << " / "
-      << fmt("%.2f", 1e3 * fit.axes[1].residual_rms_dps) << " / " << fmt("%.2f", 1e3 * fit.axes[2].residual_rms_dps)
-      << " mdeg/s";
+      << fmt("%.2f", 1e3 * fit.axes[1].residual_rms_dps) << " / "
+      << fmt("%.2f", 1e3 * fit.axes[2].residual_rms_dps) << " mdeg/s";
   }
   return o.str();
 }
@@ -298,7 +308,8 @@ std::string fit_points_table(const FitResult& fit) {
   o << "# temp_c bias_x_mdps bias_y_mdps bias_z_mdps samples\n";
   for (const auto& p : fit.points)
     o << fmt("%.4f", p.temp_c) << ' ' << fmt("%.4f", 1e3 * p.bias_dps.x()) << ' '
-      << fmt("%.4f", 1e3 * p.bias_dps.y()) << ' ' << fmt("%.4f", 1e3 * p.bias_dps.z()) << ' ' << p.n << "\n";
+      << fmt("%.4f", 1e3 * p.bias_dps.y()) << ' ' << fmt("%.4f", 1e3 * p.bias_dps.z()) << ' ' << p.n
+      << "\n";
   return o.str();
 }
 
@@ -337,7 +348,8 @@ SeqGaps seq_gaps_for(double loop_rate_hz, double rate_hz) {
     g.nominal_step = loop_rate_hz / rate_hz;
     // The gate passes the sample nearest each due time: steps of floor/ceil(nominal),
     // one more with timestamp jitter.
-    g.max_step = static_cast<std::uint64_t>(std::max(std::ceil(g.nominal_step), std::floor(1.5 * g.nominal_step)));
+    g.max_step = static_cast<std::uint64_t>(
+        std::max(std::ceil(g.nominal_step), std::floor(1.5 * g.nominal_step)));
   }
   return g;
 }

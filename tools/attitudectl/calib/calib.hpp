@@ -17,20 +17,20 @@
 namespace att::calib {
 
 struct CalibParams {
-  double bin_c = 0.5;       // temperature bin width, degC; bin k covers [k bin, (k+1) bin)
-  int order = 1;            // polynomial order per axis, 0..3
+  double bin_c = 0.5;                // temperature bin width, degC; bin k covers [k bin, (k+1) bin)
+  int order = 1;                     // polynomial order per axis, 0..3
   std::size_t min_bin_samples = 20;  // still samples a bin needs to enter the fit
   // Motion is tested per window of window_s. A window is motion when any of:
-  double window_s = 0.5;             // window length, s
-  double gyro_std_max_dps = 0.5;     // some axis' gyro std within the window exceeds this, deg/s
-                                     // (MPU-6050 noise: 0.005 deg/s/sqrt(Hz) -> 0.07 at 200 Hz)
-  double gyro_change_max_dps = 0.25; // |window mean gyro - last still window's| exceeds this
-                                     // plus the drift allowance below, deg/s (a steady turn
-                                     // has a small std but a shifted mean)
-  double gyro_drift_dps_per_s = 0.1; // allowance for the bias drifting while the temperature
-                                     // changes, per s since the last still window, deg/s/s
-  double accel_change_max_g = 0.01;  // |window mean accel - previous window's| exceeds this, g
-                                     // (0.01 g ~ 0.6 deg of tilt)
+  double window_s = 0.5;              // window length, s
+  double gyro_std_max_dps = 0.5;      // some axis' gyro std within the window exceeds this, deg/s
+                                      // (MPU-6050 noise: 0.005 deg/s/sqrt(Hz) -> 0.07 at 200 Hz)
+  double gyro_change_max_dps = 0.25;  // |window mean gyro - last still window's| exceeds this
+                                      // plus the drift allowance below, deg/s (a steady turn
+                                      // has a small std but a shifted mean)
+  double gyro_drift_dps_per_s = 0.1;  // allowance for the bias drifting while the temperature
+                                      // changes, per s since the last still window, deg/s/s
+  double accel_change_max_g = 0.01;   // |window mean accel - previous window's| exceeds this, g
+                                      // (0.01 g ~ 0.6 deg of tilt)
   // The windows just before and after a motion segment are discarded too (guard).
   // Seed two-point method: when set, the bias is also averaged over the still samples
   // within +-bin_c/2 of each of these two temperatures, degC.
@@ -50,18 +50,18 @@ struct Bin {
 };
 
 struct MotionSegment {
-  double t_start_s = 0.0;  // first motion window's first sample, s
-  double t_end_s = 0.0;    // last motion window's last sample, s
-  std::size_t samples = 0; // samples in the motion windows (guards not counted)
+  double t_start_s = 0.0;   // first motion window's first sample, s
+  double t_end_s = 0.0;     // last motion window's last sample, s
+  std::size_t samples = 0;  // samples in the motion windows (guards not counted)
 };
 
 struct Progress {
-  std::size_t samples = 0;    // all samples seen
-  std::size_t accepted = 0;   // still samples in bins
-  std::size_t rejected = 0;   // motion and guard samples
-  double temp_c = 0.0;        // latest temperature, degC
-  double span_c = 0.0;        // temperature range of the bins that count, degC
-  std::size_t bins = 0;       // bins with >= min_bin_samples
+  std::size_t samples = 0;   // all samples seen
+  std::size_t accepted = 0;  // still samples in bins
+  std::size_t rejected = 0;  // motion and guard samples
+  double temp_c = 0.0;       // latest temperature, degC
+  double span_c = 0.0;       // temperature range of the bins that count, degC
+  std::size_t bins = 0;      // bins with >= min_bin_samples
   std::size_t bin_min_samples = 0, bin_max_samples = 0;  // over those bins
   double rate_c_per_min = 0.0;  // temperature rate of change, degC/min (0 until known)
   bool motion = false;          // the latest window was motion
@@ -69,10 +69,10 @@ struct Progress {
 };
 
 struct AxisFit {
-  std::vector<double> poly;         // c0..c_order, deg/s, T in degC
-  double residual_rms_dps = 0.0;    // RMS of bin mean - fit
-  double residual_max_dps = 0.0;    // largest |bin mean - fit|
-  double noise_std_dps = 0.0;       // per-sample gyro std about the bin means
+  std::vector<double> poly;       // c0..c_order, deg/s, T in degC
+  double residual_rms_dps = 0.0;  // RMS of bin mean - fit
+  double residual_max_dps = 0.0;  // largest |bin mean - fit|
+  double noise_std_dps = 0.0;     // per-sample gyro std about the bin means
 };
 
 // One fitted bin, as plotted: mean temperature, mean gyro = bias estimate.
@@ -83,11 +83,11 @@ struct BinPoint {
 };
 
 struct FitResult {
-  std::array<AxisFit, 3> axes;  // chip x, y, z
+  std::array<AxisFit, 3> axes;          // chip x, y, z
   double t_min_c = 0.0, t_max_c = 0.0;  // temperature range covered by the used samples
-  std::vector<BinPoint> points;  // bins used (for --two-point: the two averaged points)
-  std::size_t samples = 0;       // still samples used
-  std::string method;            // "least squares, order N" or "two-point T1 T2"
+  std::vector<BinPoint> points;         // bins used (for --two-point: the two averaged points)
+  std::size_t samples = 0;              // still samples used
+  std::string method;                   // "least squares, order N" or "two-point T1 T2"
 };
 
 class Calibrator {
@@ -123,9 +123,9 @@ class Calibrator {
   std::optional<Window> pending_;  // still window waiting for its successor (guard)
   bool prev_motion_ = false;       // the window before `current_` was motion
   std::optional<Vec3> prev_accel_, still_gyro_;
-  double still_gyro_t_s_ = 0.0;    // end time of the last still window, s
+  double still_gyro_t_s_ = 0.0;  // end time of the last still window, s
   std::map<long, Bin> bins_;
-  std::array<Bin, 2> probes_{};    // two-point accumulators
+  std::array<Bin, 2> probes_{};  // two-point accumulators
   std::vector<MotionSegment> segments_;
   std::vector<std::pair<double, double>> temp_history_;  // (t_s, mean temp_c) per window
   std::size_t samples_ = 0, accepted_ = 0, rejected_ = 0;
@@ -154,8 +154,8 @@ struct SeqGaps {
   std::uint64_t max_step = 1;
   double nominal_step = 1.0;
   std::optional<std::uint64_t> last;
-  std::size_t gaps = 0;         // gaps seen
-  std::uint64_t missing = 0;    // messages missed, estimated
+  std::size_t gaps = 0;       // gaps seen
+  std::uint64_t missing = 0;  // messages missed, estimated
   // False when `seq` is a gap (or goes backwards: counted as a gap of 0 missing).
   bool add(std::uint64_t seq);
 };

@@ -54,11 +54,11 @@ struct FilterParams {
 
   // Residual gyro bias estimation at rest (complementary mode only).
   bool rest_bias = true;
-  double rest_gyro_dps = 2.0;    // rest when |gyro - bias| (low-passed) stays below this, deg/s
-  double rest_accel_g = 0.05;    // ... and accel stays within this of its low-pass, g
-  double rest_time_s = 1.5;      // ... for at least this long, s
-  double bias_tau_s = 3.0;       // time constant of the bias estimate at rest, s
-  double bias_max_dps = 5.0;     // clamp on the residual bias estimate, deg/s
+  double rest_gyro_dps = 2.0;      // rest when |gyro - bias| (low-passed) stays below this, deg/s
+  double rest_accel_g = 0.05;      // ... and accel stays within this of its low-pass, g
+  double rest_time_s = 1.5;        // ... for at least this long, s
+  double bias_tau_s = 3.0;         // time constant of the bias estimate at rest, s
+  double bias_max_dps = 5.0;       // clamp on the residual bias estimate, deg/s
   double rest_filter_tau_s = 0.5;  // low-pass of gyro and accel for rest detection, s
 
   // Slow residual bias estimation during motion (complementary mode only): the tilt
@@ -72,13 +72,13 @@ enum class Reject : std::uint8_t { none, non_finite, dt_non_positive, dt_too_lar
 
 struct FilterOutput {
   Eigen::Quaterniond q_nb = Eigen::Quaterniond::Identity();  // body -> NED
-  double roll_deg = 0.0;   // right side down positive, (-180, 180]
-  double pitch_deg = 0.0;  // nose up positive, [-90, 90]
-  double yaw_deg = 0.0;    // clockwise from above positive, (-180, 180], unreferenced
-  Vec3 rate_dps = Vec3::Zero();      // body rate used (compensated, minus residual bias)
-  Vec3 bias_dps = Vec3::Zero();      // residual gyro bias estimate, body frame
-  double dt_s = 0.0;                 // dt used for this step (0 on the first sample)
-  std::uint32_t flags = 0;           // att::Flag bits owned by the filter
+  double roll_deg = 0.0;         // right side down positive, (-180, 180]
+  double pitch_deg = 0.0;        // nose up positive, [-90, 90]
+  double yaw_deg = 0.0;          // clockwise from above positive, (-180, 180], unreferenced
+  Vec3 rate_dps = Vec3::Zero();  // body rate used (compensated, minus residual bias)
+  Vec3 bias_dps = Vec3::Zero();  // residual gyro bias estimate, body frame
+  double dt_s = 0.0;             // dt used for this step (0 on the first sample)
+  std::uint32_t flags = 0;       // att::Flag bits owned by the filter
   Reject reject = Reject::none;
 };
 
@@ -128,9 +128,9 @@ class Filter {
   // complementary mode (quasi-inertial accel low-pass, tilt-only correction)
   Eigen::Quaterniond q_gyro_ = Eigen::Quaterniond::Identity();   // body -> quasi-inertial I
   Eigen::Quaterniond q_delta_ = Eigen::Quaterniond::Identity();  // I -> NED (tilt correction)
-  LowPassCoeffs acc_coeffs_;       // cached for the last (dt, tau)
-  LowPassState acc_i_lp_;          // low-pass of accel in I, g
-  Vec3 bias_dps_ = Vec3::Zero();   // residual gyro bias, body, deg/s
+  LowPassCoeffs acc_coeffs_;                                     // cached for the last (dt, tau)
+  LowPassState acc_i_lp_;                                        // low-pass of accel in I, g
+  Vec3 bias_dps_ = Vec3::Zero();                                 // residual gyro bias, body, deg/s
   Vec3 rest_gyro_lp_ = Vec3::Zero();  // deg/s, first-order, rest_filter_tau_s
   Vec3 rest_acc_lp_ = Vec3::Zero();   // g
   double rest_time_s_ = 0.0;          // how long the rest conditions have held, s

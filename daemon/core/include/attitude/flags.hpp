@@ -28,11 +28,16 @@ struct FlagName {
 
 // Names as used on the socket protocol, in bit order.
 inline constexpr FlagName kFlagNames[] = {
-    {kFlagAccelRejected, "accel_rejected"}, {kFlagYawUnreferenced, "yaw_unreferenced"},
-    {kFlagTempClamped, "temp_clamped"},     {kFlagNoTempcal, "no_tempcal"},
-    {kFlagTempcalInvalid, "tempcal_invalid"}, {kFlagSampleRejected, "sample_rejected"},
-    {kFlagAtRest, "at_rest"},               {kFlagInitializing, "initializing"},
-    {kFlagSensorFault, "sensor_fault"},     {kFlagStuckData, "stuck_data"},
+    {kFlagAccelRejected, "accel_rejected"},
+    {kFlagYawUnreferenced, "yaw_unreferenced"},
+    {kFlagTempClamped, "temp_clamped"},
+    {kFlagNoTempcal, "no_tempcal"},
+    {kFlagTempcalInvalid, "tempcal_invalid"},
+    {kFlagSampleRejected, "sample_rejected"},
+    {kFlagAtRest, "at_rest"},
+    {kFlagInitializing, "initializing"},
+    {kFlagSensorFault, "sensor_fault"},
+    {kFlagStuckData, "stuck_data"},
     {kFlagSaturated, "saturated"},
 };
 

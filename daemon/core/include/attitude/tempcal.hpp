@@ -27,8 +27,8 @@ struct Tempcal {
 double eval_bias_dps(const AxisTempcal& axis, double temp_c, bool* clamped);
 
 struct CompensationResult {
-  Vec3 gyro_dps;       // compensated rate, chip frame
-  Vec3 bias_dps;       // bias that was subtracted
+  Vec3 gyro_dps;         // compensated rate, chip frame
+  Vec3 bias_dps;         // bias that was subtracted
   bool clamped = false;  // some axis had T outside its range
 };
 
@@ -37,9 +37,9 @@ CompensationResult compensate(const Tempcal& cal, const Vec3& gyro_raw_dps, doub
 
 // Least-squares polynomial fit of bias samples against temperature.
 struct PolyFit {
-  std::vector<double> poly;  // c0..c_order
-  double residual_rms = 0.0; // deg/s
-  double t_min_c = 0.0;      // temperature range covered by the samples
+  std::vector<double> poly;   // c0..c_order
+  double residual_rms = 0.0;  // deg/s
+  double t_min_c = 0.0;       // temperature range covered by the samples
   double t_max_c = 0.0;
   std::size_t n = 0;
 };
