@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "text_file.hpp"
 #include "toml_reader.hpp"
 
 namespace att {
@@ -253,14 +254,12 @@ std::optional<Config> parse_config(std::string_view toml_text, const std::string
 }
 
 std::optional<Config> load_config(const std::string& path, std::vector<ConfigError>* errors) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    if (errors) errors->push_back({path + ": cannot open: " + std::strerror(errno)});
+  std::string text, error;
+  if (!read_regular_file(path, &text, &error)) {
+    if (errors) errors->push_back({error});
     return std::nullopt;
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_config(ss.str(), path, errors);
+  return parse_config(text, path, errors);
 }
 
 PipelineParams pipeline_params(const Config& cfg, const Tempcal& tempcal, bool tempcal_invalid) {

@@ -12,6 +12,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "text_file.hpp"
 #include "toml_reader.hpp"
 
 namespace att {
@@ -89,34 +90,8 @@ std::optional<Tempcal> parse_tempcal(std::string_view text, const std::string& s
 }
 
 std::optional<Tempcal> load_tempcal(const std::string& path, std::string* error) {
-  // O_NONBLOCK: a FIFO without writer must not block the daemon's start or reload;
-  // only a regular file is read (a directory or FIFO otherwise reads as an empty
-  // file, i.e. silently no compensation). Found by tests/robustness.
-  auto fail = [&](const std::string& what) {
-    if (error) *error = path + ": " + what;
-    return std::nullopt;
-  };
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
-  if (fd < 0) return fail(std::string("cannot open: ") + std::strerror(errno));
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
-    return fail("not a regular file");
-  }
   std::string text;
-  char buf[4096];
-  for (;;) {
-    const ssize_t n = ::read(fd, buf, sizeof buf);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      const int e = errno;
-      ::close(fd);
-      return fail(std::string("read error: ") + std::strerror(e));
-    }
-    if (n == 0) break;
-    text.append(buf, static_cast<std::size_t>(n));
-  }
-  ::close(fd);
+  if (!read_regular_file(path, &text, error)) return std::nullopt;
   return parse_tempcal(text, path, error);
 }
 

@@ -159,6 +159,14 @@ TEST(Config, MissingFileIsAClearError) {
   EXPECT_EQ(errs[0].message, "/nonexistent/attituded.toml: cannot open: No such file or directory");
 }
 
+TEST(Config, ADirectoryIsNotAConfigFile) {
+  // Read as a stream it would be empty, i.e. all defaults without a word.
+  std::vector<ConfigError> errs;
+  EXPECT_FALSE(load_config("/tmp", &errs));
+  ASSERT_EQ(errs.size(), 1u);
+  EXPECT_EQ(errs[0].message, "/tmp: not a regular file");
+}
+
 // The shipped example is the documentation: it must parse, and every value it shows
 // must be the parser's default (so the file never lies about defaults).
 TEST(Config, ShippedExampleParsesAndShowsTheDefaults) {
