@@ -3,9 +3,9 @@
 #
 #   main        build with -Werror, every CTest test: unit, config, drivers, daemon
 #               integration (real binary, real socket), systemd units, perf smoke, and
-#               the VM end-to-end test (i2c-stub + vcan on a real kernel under QEMU)
-#   load        the 60 s socket load test (64 watchers, churn, hostile clients): not in the
-#               default list yet, it is flaky on the CI VM (see tests/robustness)
+#               the VM end-to-end test (i2c-stub + vcan on a real kernel under QEMU),
+#               and the 60 s socket load test (64 watchers, churn, hostile clients; it
+#               runs alone, label "load": ctest -L load runs just it)
 #   sanitizers  unit and integration tests under ASan+UBSan, threaded parts under TSan
 #   fuzz        libFuzzer on every parser of outside input, ATT_FUZZ_SECONDS each (60)
 #   static      clang-tidy, cppcheck and clang-format
@@ -27,13 +27,7 @@ stage_main() {
   bash tools/deps.sh test || return 1
   cmake -S . -B build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo -DATT_WERROR=ON >/dev/null || return 1
   cmake --build build-test -j2 || return 1
-  ctest --test-dir build-test --output-on-failure -j2 --timeout 600 -LE load
-}
-stage_load() {
-  bash tools/deps.sh test || return 1
-  cmake -S . -B build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo -DATT_WERROR=ON >/dev/null || return 1
-  cmake --build build-test -j2 --target attituded attitudectl || return 1
-  ctest --test-dir build-test --output-on-failure -L load
+  ctest --test-dir build-test --output-on-failure -j2 --timeout 600
 }
 stage_sanitizers() { bash tools/ci/sanitizers.sh all; }
 stage_fuzz() { bash tools/ci/fuzz.sh "${ATT_FUZZ_SECONDS:-60}"; }

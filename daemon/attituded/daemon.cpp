@@ -9,6 +9,7 @@
 #include <systemd/sd-daemon.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -40,6 +41,20 @@ json flag_names(std::uint32_t flags) {
   return a;
 }
 
+// Oldest first.
+json overrun_log_json(const OverrunLog& log) {
+  json a = json::array();
+  const std::uint64_t n = std::min<std::uint64_t>(log.count, OverrunLog::kSize);
+  for (std::uint64_t i = log.count - n; i < log.count; ++i) {
+    const OverrunEvent& e = log.events[i % OverrunLog::kSize];
+    a.push_back({{"t_s", e.t_s},
+                 {"late_us", e.late_s * 1e6},
+                 {"missed", e.missed},
+                 {"cause", e.during_work ? "work" : "wakeup"}});
+  }
+  return a;
+}
+
 json loop_json(const LoopStats& s) {
   const auto& l = s.latency;
   const bool any_dt = s.dt_s.n > 0;
@@ -48,6 +63,8 @@ json loop_json(const LoopStats& s) {
       {"ticks", s.ticks},
       {"overruns", s.overruns},
       {"late_wakeups", s.late_wakeups},
+      {"work_overruns", s.work_overruns},
+      {"recent_overruns", overrun_log_json(s.recent_overruns)},
       {"samples", s.samples},
       {"sensor_errors", s.sensor_errors},
       {"reloads", s.reloads},

@@ -61,10 +61,33 @@ struct RunningStats {
   double stddev() const { return n > 1 ? std::sqrt(m2 / static_cast<double>(n - 1)) : 0.0; }
 };
 
+// One wake-up late by a whole period or more, for telling afterwards when the loop
+// stalled and why (to set beside the journal, or a cyclictest run on the same machine).
+struct OverrunEvent {
+  double t_s = 0.0;          // CLOCK_MONOTONIC at the late wake-up, s
+  double late_s = 0.0;       // how late it was, s
+  std::uint32_t missed = 0;  // whole periods skipped
+  bool during_work = false;  // the tick before it ran past this deadline (sensor read,
+                             // filter), rather than the wake-up itself being late
+};
+
+// The last kSize overrun events, oldest overwritten first.
+struct OverrunLog {
+  static constexpr int kSize = 16;
+  OverrunEvent events[kSize] = {};
+  std::uint64_t count = 0;  // events ever recorded
+  void add(const OverrunEvent& e) {
+    events[count % kSize] = e;
+    ++count;
+  }
+};
+
 struct LoopStats {
   std::uint64_t ticks = 0;          // wake-ups
   std::uint64_t overruns = 0;       // whole periods missed (late wake-ups, re-aligned)
   std::uint64_t late_wakeups = 0;   // wake-ups late by a period or more
+  std::uint64_t work_overruns = 0;  // of those: the tick's own work ran past the deadline
+  OverrunLog recent_overruns;       // when, how late, why
   std::uint64_t samples = 0;        // sensor samples read
   std::uint64_t sensor_errors = 0;  // ticks without a sample (bus error, re-init)
   std::uint64_t reloads = 0;        // parameter sets taken over from the I/O thread

@@ -10,12 +10,6 @@
 namespace att {
 namespace {
 
-double mono_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
 // The schedule is kept in integer nanoseconds so that it never drifts.
 std::int64_t mono_ns() {
   timespec ts{};
@@ -116,6 +110,7 @@ void RtLoop::run() {
   const int publish_every = static_cast<int>(std::fmax(1.0, params_.rate_hz / 20.0));
   std::int64_t next_ns = mono_ns() + period_ns;
   int since_publish = 0;
+  bool work_late = false;
   while (!stop_.load(std::memory_order_acquire)) {
     const timespec deadline = to_timespec(next_ns);
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, nullptr) == EINTR) {
@@ -130,11 +125,17 @@ void RtLoop::run() {
       const std::int64_t missed = late_ns / period_ns;
       stats_.overruns += static_cast<std::uint64_t>(missed);
       ++stats_.late_wakeups;
+      if (work_late) ++stats_.work_overruns;
+      stats_.recent_overruns.add(OverrunEvent{static_cast<double>(woke_ns) * 1e-9,
+                                              static_cast<double>(late_ns) * 1e-9,
+                                              static_cast<std::uint32_t>(missed), work_late});
       next_ns += missed * period_ns;
     }
     next_ns += period_ns;
 
-    tick(mono_s());
+    tick();
+    // Past the next deadline already: the next wake-up is late because of this tick.
+    work_late = mono_ns() > next_ns;
 
     if (++since_publish >= publish_every) {
       since_publish = 0;
@@ -149,7 +150,7 @@ void RtLoop::run() {
   stats_pub_.write(stats_);
 }
 
-void RtLoop::tick(double) {
+void RtLoop::tick() {
   if (PipelineParams* p = pending_.load(std::memory_order_acquire)) {
     // Swap, never copy: the vectors inside change hands without allocation.
     pipeline_.swap_params(*p);

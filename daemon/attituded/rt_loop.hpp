@@ -66,7 +66,7 @@ class RtLoop {
   static void* thread_main(void* self);
   void configure_thread();
   void run();
-  void tick(double now_s);
+  void tick();
 
   Mpu6050& sensor_;
   Pipeline& pipeline_;

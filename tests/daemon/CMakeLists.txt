@@ -20,7 +20,7 @@ gtest_discover_tests(test_io DISCOVERY_TIMEOUT 30 PROPERTIES LABELS io)
 # One CTest test per group so that ctest -j2 runs them side by side; the load test runs
 # alone because it asserts zero loop overruns.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
-foreach(group Basics Faults Reload BadInput Load Attitudectl CheckConfig)
+foreach(group Basics Faults Reload BadInput Load Attitudectl CheckConfig OverrunJudge)
   add_test(NAME attituded_${group}
     COMMAND ${Python3_EXECUTABLE} -m unittest -v test_attituded.${group}
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 #include <pthread.h>
 
+#include <time.h>
+
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -42,6 +45,12 @@ void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 using namespace att;
 
 namespace {
+
+double mono_now_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 struct Rig {
   std::unique_ptr<SensorStack> sensor;
@@ -115,10 +124,30 @@ TEST(RtLoop, LateWakeupCountsMissedPeriodsAndReAlignsWithoutCatchUpBurst) {
   SimFaults f;
   f.block = {0.3, 0.2};
   Rig rig(200.0, f);
+  const double t_before = mono_now_s();
   rig.run_for(1.5);
+  const double t_after = mono_now_s();
   const LoopStats s = rig.loop->stats();
   EXPECT_GE(s.late_wakeups, 1u);
   EXPECT_GE(s.overruns, 39u);
+  // The overrun log names it: a wake-up ~200 ms late, 39 or 40 periods, caused by the
+  // tick's own work (the blocking read), at a time inside the run.
+  ASSERT_EQ(s.recent_overruns.count, s.late_wakeups);
+  int found = 0;
+  for (std::uint64_t i = 0; i < std::min<std::uint64_t>(s.recent_overruns.count, OverrunLog::kSize);
+       ++i) {
+    const OverrunEvent& e = s.recent_overruns.events[i];
+    if (e.missed < 39) continue;
+    ++found;
+    EXPECT_TRUE(e.during_work);
+    EXPECT_GE(e.late_s, 0.195);
+    EXPECT_LT(e.late_s, 0.205 + 0.05);
+    EXPECT_EQ(e.missed, static_cast<std::uint32_t>(e.late_s / 0.005));
+    EXPECT_GT(e.t_s, t_before + 0.3);
+    EXPECT_LT(e.t_s, t_after);
+  }
+  EXPECT_EQ(found, 1);
+  EXPECT_GE(s.work_overruns, 1u);
   // Every period is either ticked or counted missed: ~300 in 1.5 s. A catch-up burst
   // would tick the missed ones too and give ~300 ticks instead of ~260.
   EXPECT_NEAR(static_cast<double>(s.ticks + s.overruns), 300.0, 15.0);

@@ -21,8 +21,7 @@ foreach(group test_socket_load.SocketLoad test_faults_privilege.SensorFaults
   set_tests_properties(robustness_${name} PROPERTIES ENVIRONMENT "${ATT_ROBUST_ENV}"
     LABELS robustness TIMEOUT 300)
 endforeach()
-# The load test asserts zero loop overruns and measures RSS: alone on the machine.
-# Label "load": on the 2-vCPU CI VM this 60 s test saw loop overruns in one of three
-# quiet runs (46 missed periods, cause not yet found: no competing process, loop at
-# SCHED_FIFO 50), so tools/test.sh runs it in its own stage "load", not in "main".
+# The load test judges loop overruns and measures RSS: alone on the machine. Overruns
+# are judged against a cyclictest witness (tests/daemon/integration/attituded_harness.py):
+# the CI VM's host stalls its vCPUs for 5-200 ms now and then, and the witness sees it.
 set_tests_properties(robustness_SocketLoad PROPERTIES RUN_SERIAL TRUE LABELS "robustness;load")

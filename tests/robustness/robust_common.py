@@ -38,6 +38,7 @@ class Daemon(harness.Daemon):
         os.chmod(self.config, 0o644)
         self.log_path = os.path.join(self.dir, "attituded.log")
         self.log = open(self.log_path, "w")
+        self.witness = harness.StallWitness(prio)
         full_env = dict(os.environ)
         full_env.update(env or {})
         self.proc = subprocess.Popen(list(prefix) + [ATTITUDED, "--config", self.config], stdout=self.log,

@@ -27,7 +27,7 @@ import time
 import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from robust_common import ATTITUDED, Daemon, is_root  # noqa: E402
+from robust_common import ATTITUDED, Daemon, harness, is_root  # noqa: E402
 import test_attituded  # noqa: E402  (tests/daemon/integration, on sys.path via robust_common)
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
@@ -63,9 +63,9 @@ class SensorFaults(DaemonCase):
         self.assertNotIn("stuck_data", after["sensor"]["flags"])
         self.assertEqual(after["sensor"]["state"], "running")
         # The loop kept its rate through it: 200 Hz +-10 %, no overrun.
-        rate = (after["loop"]["ticks"] - before["loop"]["ticks"]) / (t_after - t_before)
+        rate = harness.periods(after, before) / (t_after - t_before)
         self.assertAlmostEqual(rate, 200.0, delta=20.0)
-        self.assertEqual(after["loop"]["overruns"], 0)
+        d.assert_no_overruns(self, before, after)
 
 
     def test_chip_reset_keeps_the_loop_rate(self):
@@ -80,9 +80,9 @@ class SensorFaults(DaemonCase):
         self.assertGreaterEqual(after["sensor"]["recoveries"], 1)
         self.assertEqual(after["sensor"]["state"], "running")
         self.assertNotIn("sensor_fault", after["sensor"]["flags"])
-        rate = (after["loop"]["ticks"] - before["loop"]["ticks"]) / (t_after - t_before)
+        rate = harness.periods(after, before) / (t_after - t_before)
         self.assertAlmostEqual(rate, 200.0, delta=20.0)
-        self.assertEqual(after["loop"]["overruns"], 0)
+        d.assert_no_overruns(self, before, after)
         # Samples flowed again after the reset (not just ticks).
         self.assertGreater(after["loop"]["samples"] - before["loop"]["samples"], 200)
 

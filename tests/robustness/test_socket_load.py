@@ -199,7 +199,7 @@ class SocketLoad(unittest.TestCase):
         stalled.close()
 
         # Loop: no overrun at 200 Hz through the load, and it kept its rate.
-        self.assertEqual(s1["loop"]["overruns"] - s0["loop"]["overruns"], 0, "loop overruns under load")
+        d.assert_no_overruns(self, s0, s1)
         self.assertEqual(s1["loop"]["rate_hz"], RATE_HZ)
 
         # Watchers: seq strictly increasing, +1 per message at 200 Hz of a 200 Hz loop.

@@ -38,6 +38,8 @@ native=$PWD/build-pkg/tests/cross/print_attitude
 #   windows. Under qemu-user (5-10 times slower) on a shared 2-core machine they failed on
 #   exactly those timing assertions; they say nothing about the target. The other
 #   integration groups (Reload, BadInput, Attitudectl, CheckConfig) run.
+# - attituded_OverrunJudge: checks the tests' judge of overruns (a host cyclictest
+#   witness against a 100 ms blocking read) in host real time, as above.
 # - LinuxI2cBusOpen.GivenCharDeviceThatIsNotI2c_*: expects the kernel's ENOTTY for
 #   ioctl(I2C_SLAVE) on /dev/null; qemu-user does not translate the i2c-dev ioctls and
 #   answers ENOSYS itself. (The other i2c-dev tests interpose ioctl in the test binary.)
@@ -45,7 +47,7 @@ native=$PWD/build-pkg/tests/cross/print_attitude
 # - e2e_vm: boots an amd64 VM with the build's binaries: only meaningful natively.
 # - calib_cli_Offline: its no-gnuplot case expects attitudectl's own "gnuplot not
 #   found"; under qemu-user the spawn reports exit 127 instead (open: see the report).
-exclude='^attituded_(Load|Basics|Faults)$|^robustness_SocketLoad$|^e2e_vm$|^calib_cli_Offline$|^LinuxI2cBusOpen\.GivenCharDeviceThatIsNotI2c_'
+exclude='^attituded_(Load|Basics|Faults|OverrunJudge)$|^robustness_SocketLoad$|^e2e_vm$|^calib_cli_Offline$|^LinuxI2cBusOpen\.GivenCharDeviceThatIsNotI2c_'
 verdict=()
 for a in "${arches[@]}"; do
   t=$(triplet "$a")
@@ -68,6 +70,6 @@ for a in "${arches[@]}"; do
 done
 
 printf 'cross.sh: %s\n' "${verdict[@]}"
-echo "cross.sh: excluded under emulation: attituded_Load/Basics/Faults, robustness_SocketLoad (host real-time timing)," \
+echo "cross.sh: excluded under emulation: attituded_Load/Basics/Faults/OverrunJudge, robustness_SocketLoad (host real-time timing)," \
      "e2e_vm (amd64 VM), calib_cli_Offline (gnuplot spawn under qemu), LinuxI2cBusOpen.GivenCharDeviceThatIsNotI2c_* (qemu-user answers ENOSYS to i2c-dev ioctls)"
 echo "cross.sh: all passed for ${arches[*]} in $(( $(date +%s) - start )) s"

@@ -2,8 +2,12 @@
 
 Used by the integration tests; standard library only.
 """
+import atexit
 import json
 import os
+import re
+import shutil
+import sys
 import signal
 import socket
 import subprocess
@@ -35,6 +39,121 @@ path = "{sock}"
 max_clients = {max_clients}
 {socket}
 """
+
+
+# Every witness still running when the tests end (a daemon that failed to start, a test
+# that never stopped its daemon) is stopped: no cyclictest outlives its test.
+_live_witnesses = set()
+atexit.register(lambda: [w.stop() for w in list(_live_witnesses)])
+
+
+class StallWitness:
+    """An independent witness of machine stalls, to judge the loop's overruns by.
+
+    The test machines are VMs whose host sometimes stops a vCPU for 5-200 ms (seen here
+    as simultaneous late wake-ups of cyclictest on both CPUs, with no steal time
+    booked). No daemon can keep time through that, so a zero-overrun check asks
+    instead: was every overrun of the daemon a stall of the machine? cyclictest (Debian's
+    rt-tests) runs one thread per CPU at the loop's priority + 1, every 1 ms, and
+    records each wake-up late by more than 1 ms with its CLOCK_MONOTONIC time. The +1
+    matters: the daemon's loop cannot delay its witness, so an overrun the daemon causes
+    itself (a slow or blocking tick) has no witness and fails the check.
+    """
+
+    SPIKE_RE = re.compile(r"T:\s*(\d+)\s+Spike:\s+(\d+):\s+TS:\s+(\d+)")
+
+    def __init__(self, priority=None):
+        self.priority = min(99, (LOOP_PRIORITY if priority is None else priority) + 1)
+        self.spikes = []  # (cpu, latency_s, woke_t_s)
+        self.proc = None
+        self.error = None
+        self._start()
+
+    def _start(self):
+        exe = shutil.which("cyclictest")
+        if exe is None:
+            self.error = "cyclictest not found (Debian package rt-tests: tools/deps.sh test installs it)"
+            return
+        # --laptop: leave /dev/cpu_dma_latency alone, so the witness does not change the
+        # machine it watches (it would keep the CPUs out of idle states for the daemon too).
+        cmd = [exe, "-S", "-i", "1000", "-d", "0", "-q", "--laptop", "--spike=1000", "--spike-nodes=100000"]
+        if os.geteuid() == 0:
+            cmd += ["-m", "-p", str(self.priority)]
+        self.out = tempfile.TemporaryFile()
+        self.proc = subprocess.Popen(cmd, stdout=self.out, stderr=subprocess.STDOUT)
+        _live_witnesses.add(self)
+
+    def collect(self):
+        """Stop the current run, keep its spikes, start the next. Returns all so far."""
+        if self.proc is None:
+            return self.spikes
+        self.proc.send_signal(signal.SIGINT)
+        try:
+            self.proc.wait(10)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+        self.out.seek(0)
+        text = self.out.read().decode(errors="replace")
+        self.out.close()
+        if "T:" not in text:
+            self.error = "cyclictest printed no result: " + text.strip()[-300:]
+        for m in self.SPIKE_RE.finditer(text):
+            self.spikes.append((int(m.group(1)), int(m.group(2)) * 1e-6, int(m.group(3)) * 1e-6))
+        self.proc = None
+        self._start()
+        return self.spikes
+
+    def stop(self):
+        if self.proc is not None:
+            self.proc.kill()
+            self.proc.wait()
+            self.out.close()
+            self.proc = None
+        _live_witnesses.discard(self)
+
+    def unexplained(self, before, after):
+        """The overrun events between two STATS answers that no machine stall explains.
+
+        An event (a wake-up late by `late` at t) is explained by a witness spike (late by
+        `lat` at TS) when the two late intervals [t - late, t] and [TS - lat, TS] overlap
+        and the witness was late by at least late - 2 ms (it wakes every 1 ms, so a stall
+        that delays the loop by `late` delays its witness by at least late - 1 ms).
+        Returns (unexplained events, text for the failure message).
+        """
+        n = after["loop"]["late_wakeups"] - before["loop"]["late_wakeups"]
+        if n == 0:
+            return [], ""
+        events = after["loop"]["recent_overruns"][-n:] if n <= len(after["loop"]["recent_overruns"]) else None
+        spikes = self.collect()
+        if events is None or len(events) < n:
+            return [{"count": n}], "%d overrun events, more than the daemon's log keeps" % n
+        if self.error:
+            return events, self.error
+        slack = 0.002
+        bad = []
+        for e in events:
+            t, late = e["t_s"], e["late_us"] * 1e-6
+            ok = any(ts - lat <= t + slack and t - late <= ts + slack and lat >= late - slack
+                     for _, lat, ts in spikes)
+            if not ok:
+                bad.append(e)
+        near = [s for s in spikes if s[1] >= 0.002 and any(abs(s[2] - e["t_s"]) < 1.0 for e in events)]
+        return bad, "overruns %s; witness spikes over 2 ms (cpu, late s, t s) within 1 s: %s" % (events, near)
+
+
+def periods(after, before):
+    """Loop periods between two STATS answers: ticked, or counted as missed."""
+    return ((after["loop"]["ticks"] + after["loop"]["overruns"])
+            - (before["loop"]["ticks"] + before["loop"]["overruns"]))
+
+
+def assert_overruns_witnessed(tc, witness, before, after):
+    """No overrun between two STATS answers, except during a witnessed machine stall."""
+    bad, text = witness.unexplained(before, after)
+    tc.assertEqual(bad, [], "loop overruns not explained by a machine stall: " + text)
+    if text:
+        sys.stderr.write("note: every loop overrun was a machine stall the witness saw too: %s\n" % text)
 
 
 class Client:
@@ -105,10 +224,18 @@ class Daemon:
                           socket_extra=socket_extra, max_clients=max_clients)
         self.log_path = os.path.join(self.dir, "attituded.log")
         self.log = open(self.log_path, "w")
+        self.witness = StallWitness()
         env = dict(os.environ)
         env.update(extra_env or {})
         self.proc = subprocess.Popen([ATTITUDED, "--config", self.config], stdout=self.log,
                                      stderr=subprocess.STDOUT, env=env)
+        try:
+            self._wait_ready()
+        except BaseException:
+            self.witness.stop()
+            raise
+
+    def _wait_ready(self):
         end = time.monotonic() + 10
         while not os.path.exists(self.sock):
             if self.proc.poll() is not None:
@@ -150,7 +277,12 @@ class Daemon:
         with open(self.log_path) as f:
             return f.read()
 
+    def assert_no_overruns(self, tc, before, after):
+        """The loop missed no period between two STATS answers (machine stalls aside)."""
+        assert_overruns_witnessed(tc, self.witness, before, after)
+
     def stop(self, sig=signal.SIGTERM, timeout=10):
+        self.witness.stop()
         if self.proc.poll() is None:
             self.proc.send_signal(sig)
             try:

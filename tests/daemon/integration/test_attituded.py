@@ -16,7 +16,7 @@ import time
 import unittest
 
 sys.path.insert(0, os.path.dirname(__file__))
-from attituded_harness import ATTITUDECTL, Client, Daemon  # noqa: E402
+from attituded_harness import ATTITUDECTL, Client, Daemon, StallWitness, periods  # noqa: E402
 
 # Seed paper's bias lines at T (degC), deg/s, chip axes.
 def seed_bias_x(t):
@@ -152,8 +152,9 @@ class Faults(DaemonTest):
         return out
 
     def assert_steady_loop(self, a, b, seconds):
-        self.assertEqual(b["loop"]["overruns"], 0)
-        rate = (b["loop"]["ticks"] - a["loop"]["ticks"]) / seconds
+        self.daemon.assert_no_overruns(self, a, b)
+        # Every period ticked or counted missed (and the missed ones were machine stalls).
+        rate = periods(b, a) / seconds
         self.assertAlmostEqual(rate, 200, delta=20)
 
     def test_one_percent_transfer_errors_are_counted_without_a_fault(self):
@@ -332,9 +333,54 @@ class BadInput(DaemonTest):
         self.assertEqual(keep[0].request({"cmd": "get"}, "ATTITUDE")["class"], "ATTITUDE")
 
 
+def stats_with(late_wakeups, events):
+    return {"loop": {"late_wakeups": late_wakeups, "recent_overruns": events}}
+
+
+class OverrunJudge(DaemonTest):
+    """The judge of the zero-overrun checks can fail: it excuses only overruns that a
+    higher-priority witness also suffered, at the same time and at least as long."""
+
+    def witness_with(self, spikes):
+        w = StallWitness.__new__(StallWitness)  # no cyclictest: the spikes are given
+        w.spikes, w.proc, w.error = list(spikes), None, None
+        return w
+
+    def test_a_stall_the_witness_saw_is_excused_and_others_are_not(self):
+        before = stats_with(3, [])
+        ev = {"t_s": 100.0, "late_us": 20000.0, "missed": 4, "cause": "wakeup"}
+        after = stats_with(4, [ev])
+        # The witness late by 21 ms, waking 1 ms after the loop: the same stall.
+        self.assertEqual(self.witness_with([(0, 0.021, 100.001)]).unexplained(before, after)[0], [])
+        # Too short (5 ms against 20 ms), too early, too late: not the same stall.
+        for spike in [(0, 0.005, 100.0), (0, 0.021, 99.95), (1, 0.021, 100.05)]:
+            self.assertEqual(self.witness_with([spike]).unexplained(before, after)[0], [ev], spike)
+        # No overrun in the window: nothing to explain, whatever the witness saw.
+        self.assertEqual(self.witness_with([]).unexplained(after, after)[0], [])
+        # More events than the daemon's log holds: cannot be judged, so not excused.
+        self.assertNotEqual(self.witness_with([]).unexplained(stats_with(0, []), after)[0], [])
+
+    def test_a_blocking_sensor_read_is_an_overrun_no_witness_excuses(self):
+        # One transfer blocks 100 ms at 1.0 s: the loop's own tick overruns; the witness
+        # (one priority higher) is not delayed by it, so the check must fail.
+        d = self.start(sim='scenario = "rest"\n[sensor.sim.faults]\nblock = [1.0, 0.1]')
+        s0 = d.stats()
+        time.sleep(1.8)
+        s1 = d.stats()
+        self.assertGreaterEqual(s1["loop"]["overruns"] - s0["loop"]["overruns"], 19)
+        bad, text = d.witness.unexplained(s0, s1)
+        blocked = [e for e in bad if e["missed"] >= 19]
+        self.assertEqual(len(blocked), 1, text)
+        self.assertEqual(blocked[0]["cause"], "work")
+        self.assertAlmostEqual(blocked[0]["late_us"], 100000.0, delta=10000.0)
+        with self.assertRaises(AssertionError):
+            d.assert_no_overruns(self, s0, s1)
+
+
 class Load(DaemonTest):
     def test_32_clients_and_one_that_never_reads(self):
         d = self.start(socket_extra="send_buffer_bytes = 8192", max_clients=40)
+        s0 = d.stats()
         stalled = d.client()
         stalled.send({"cmd": "raw", "rate_hz": 200})  # and never read again
         clients = [d.client() for _ in range(32)]
@@ -358,7 +404,7 @@ class Load(DaemonTest):
         for t in threads:
             t.join()
         s = d.stats()
-        self.assertEqual(s["loop"]["overruns"], 0)
+        d.assert_no_overruns(self, s0, s)
         self.assertEqual(s["socket"]["clients"], 34)  # 32 watchers, the stalled one, stats
         self.assertGreater(s["socket"]["dropped_messages"], 0, "the stalled client lost messages")
         # Every watcher got ~200 Hz for 4 s.
