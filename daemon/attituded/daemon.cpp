@@ -184,10 +184,16 @@ struct Daemon {
   // Drain timer (see setup()). After the sample of time t the next one is due at about
   // t + period (the loop runs on a fixed grid and stamps the sample right after the read);
   // its pipeline step and publish take a few us, so the drain waits kDrainMargin_s more.
+  // It sleeps over the samples no sink wants: it wakes just after the first sample that
+  // a CAN message or a client stream falls due on (the gates pass a sample within half a
+  // period of its due time; a quarter period more wakes on the earlier sample when it is
+  // close), and at least every kDrainMax_s (the ring holds 1024 samples). The samples in
+  // between are drained in order from the ring on that wake-up, so RAW loses none.
   // Woken early (nothing new yet): retry every kDrainRetry_s until half a period past
   // due; after that the sensor is failing and the drain falls back to once per period.
   static constexpr double kDrainMargin_s = 100e-6;
   static constexpr double kDrainRetry_s = 50e-6;
+  static constexpr double kDrainMax_s = 0.1;
   double last_sample_t_s = 0.0;  // t_s of the newest snapshot drained, s (0: none yet)
 
   void arm_drain(double at_s) {
@@ -197,11 +203,21 @@ struct Daemon {
     its.it_value.tv_nsec = static_cast<long>((at_s - whole) * 1e9);
     timerfd_settime(timerfd, TFD_TIMER_ABSTIME, &its, nullptr);
   }
+  // Samples after the newest drained one until the first that a sink wants (>= 1).
+  double samples_until_output(double period_s) const {
+    double out_s = HUGE_VAL;
+    if (server) out_s = std::fmin(out_s, server->next_output_due_s());
+    if (can) out_s = std::fmin(out_s, can->next_output_due_s());
+    const double max_n = std::fmax(1.0, std::floor(kDrainMax_s / period_s));
+    if (!(out_s < HUGE_VAL)) return max_n;
+    const double n = std::ceil((out_s - last_sample_t_s) / period_s - 0.75);
+    return std::fmin(std::fmax(n, 1.0), max_n);
+  }
   void rearm_drain(double now_s) {
     const double period_s = 1.0 / cfg.loop.rate_hz;
     const double due_s = last_sample_t_s + period_s;
     if (last_sample_t_s > 0.0 && now_s < due_s + kDrainMargin_s)
-      arm_drain(due_s + kDrainMargin_s);
+      arm_drain(last_sample_t_s + samples_until_output(period_s) * period_s + kDrainMargin_s);
     else if (last_sample_t_s > 0.0 && now_s < due_s + 0.5 * period_s)
       arm_drain(now_s + kDrainRetry_s);
     else
@@ -321,9 +337,10 @@ bool Daemon::setup(std::string* error) {
   }
 
   // The I/O thread drains the hand-off ring on a one-shot timer that io_loop() re-arms
-  // just after the loop's next expected sample (phase-locked to the loop, no syscall in
-  // the loop): one wake-up per loop tick, and the sample waits ~kDrainMargin_s, not up to
-  // a free-running timer's period (docs/performance.md, delivery latency).
+  // just after the next sample a stream falls due on (phase-locked to the loop, no
+  // syscall in the loop): one wake-up per message sent, not per loop tick, and the
+  // sample waits ~kDrainMargin_s, not up to a free-running timer's period
+  // (docs/performance.md, delivery latency).
   timerfd = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
   arm_drain(mono_s() + 1.0 / cfg.loop.rate_hz);
 
@@ -396,13 +413,15 @@ void Daemon::io_loop() {
         (void)rc;
       }
     }
-    if (server) server->poll(0);
+    // Drain first: a "get" answered below then has the newest sample, even while the
+    // drain timer sleeps over samples no stream wants.
     io::AttitudeSnapshot snap;
     while (handoff->stream.pop(&snap)) {
       if (server) server->on_tick(snap);
       if (can) can->on_tick(snap);
       last_sample_t_s = snap.t_s;
     }
+    if (server) server->poll(0);
     const double now = mono_s();
     rearm_drain(now);
     if (can) can->poll(now);

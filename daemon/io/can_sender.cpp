@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <nlohmann/json.hpp>
@@ -161,6 +162,12 @@ void CanSender::on_tick(const AttitudeSnapshot& snap) {
     if (!send(encode_message(msg, snap, counters_rolling_[i], params_.base_id))) continue;
     counters_rolling_[i] = static_cast<std::uint8_t>((counters_rolling_[i] + 1u) & kCanCounterMask);
   }
+}
+
+double CanSender::next_output_due_s() const {
+  double due = HUGE_VAL;
+  for (const RateGate& g : gates_) due = std::fmin(due, rate_gate_next_due_s(g));
+  return due;
 }
 
 nlohmann::json can_stats_json(const CanSender& sender) {

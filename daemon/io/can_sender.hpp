@@ -83,8 +83,12 @@ class CanSender {
   // I/O loop, every iteration: opens / reopens the socket when down and due.
   void poll(double now_s);
   // Sends the messages that are due for this snapshot. The rolling counter of a
-  // message advances per frame due, sent or dropped, so receivers see drops as gaps.
+  // message advances per frame sent (DBC: "+1 per frame sent"), so a receiver sees no
+  // false gap while the link is down; drops are counted here instead.
   void on_tick(const AttitudeSnapshot& snap);
+  // Sample time from which the next frame falls due (rate_gate_next_due_s of the
+  // earliest message), s.
+  double next_output_due_s() const;
   // Sends one frame now; false when it was dropped (counted).
   bool send(const can_frame& frame);
 

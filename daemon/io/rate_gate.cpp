@@ -27,4 +27,10 @@ bool rate_gate_pass(RateGate* gate, std::uint64_t seq, double t_s, double dt_s) 
   return true;
 }
 
+double rate_gate_next_due_s(const RateGate& gate) {
+  if (!gate.enabled) return HUGE_VAL;
+  if (!gate.started || gate.period_s <= 0.0) return -HUGE_VAL;
+  return gate.next_due_s;
+}
+
 }  // namespace att::io

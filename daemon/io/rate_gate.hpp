@@ -25,4 +25,9 @@ inline RateGate rate_gate_off() { return RateGate{}; }
 // restarts at the sample instead of bursting to catch up.
 bool rate_gate_pass(RateGate* gate, std::uint64_t seq, double t_s, double dt_s);
 
+// Sample timestamp from which the gate passes its next sample, before the dt/2 slack:
+// -inf when it would pass the very next one (not started, or every sample), +inf when
+// it is off. The I/O thread sleeps until the first sink falls due.
+double rate_gate_next_due_s(const RateGate& gate);
+
 }  // namespace att::io

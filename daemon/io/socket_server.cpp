@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <exception>
 #include <nlohmann/json.hpp>
@@ -427,6 +428,15 @@ void SocketServer::on_tick(const AttitudeSnapshot& snap) {
     }
   }
   sweep_closed();
+}
+
+double SocketServer::next_output_due_s() const {
+  double due = HUGE_VAL;
+  for (const auto& c : clients_) {
+    if (c->closed) continue;
+    due = std::fmin(due, std::fmin(rate_gate_next_due_s(c->watch), rate_gate_next_due_s(c->raw)));
+  }
+  return due;
 }
 
 // ---------------------------------------------------------------------------- output

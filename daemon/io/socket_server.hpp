@@ -106,6 +106,9 @@ class SocketServer {
   // One published snapshot, in seq order: sends ATTITUDE / RAW to the clients whose
   // watch / raw rate falls due (decimation on the snapshot's t_s), and keeps it for "get".
   void on_tick(const AttitudeSnapshot& snap);
+  // Sample time from which the next ATTITUDE or RAW message to any client falls due
+  // (rate_gate_next_due_s): +inf with no stream on, -inf when the next sample is due.
+  double next_output_due_s() const;
   // Closes every client and the listening socket; removes the socket file it created.
   void stop();
 

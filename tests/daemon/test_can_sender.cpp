@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cerrno>
+#include <cmath>
 #include <deque>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -122,6 +123,22 @@ TEST(CanSender, PerMessageRatesAndRollingCounters) {
   EXPECT_EQ(rates, 50);
   EXPECT_EQ(other, 0);
   EXPECT_EQ(sender.counters().frames_sent, 150u);
+}
+
+TEST(CanSender, NextOutputDueIsTheEarliestMessage) {
+  FakeSocket sock;
+  CanSenderParams p;
+  p.attitude_rate_hz = 0.0;  // off
+  p.rates_rate_hz = 0.0;
+  p.accel_temp_rate_hz = 0.0;
+  EXPECT_EQ(CanSender(p, {}, &sock).next_output_due_s(), HUGE_VAL);  // nothing to send
+  p.attitude_rate_hz = 20.0;
+  p.rates_rate_hz = 50.0;
+  CanSender sender(p, {}, &sock);
+  EXPECT_EQ(sender.next_output_due_s(), -HUGE_VAL);  // first frames: the next sample
+  sender.poll(10.0);
+  sender.on_tick(snap_at(1, 10.0));
+  EXPECT_DOUBLE_EQ(sender.next_output_due_s(), 10.02);  // rates at 50 Hz come first
 }
 
 TEST(CanSender, EnobufsDropsAndStaysUp) {

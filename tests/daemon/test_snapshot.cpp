@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <thread>
 
 #include "rate_gate.hpp"
@@ -158,6 +159,21 @@ TEST(RateGate, NoBurstAfterAGap) {
   EXPECT_TRUE(rate_gate_pass(&g, 2, 5.0, 0.005));     // 5 s gap
   EXPECT_FALSE(rate_gate_pass(&g, 3, 5.005, 0.005));  // schedule restarted at 5.0
   EXPECT_TRUE(rate_gate_pass(&g, 4, 5.1, 0.005));
+}
+
+TEST(RateGate, NextDueIsWhereTheNextSamplePasses) {
+  EXPECT_EQ(rate_gate_next_due_s(rate_gate_off()), HUGE_VAL);  // never
+  RateGate g = make_rate_gate(50.0);
+  EXPECT_EQ(rate_gate_next_due_s(g), -HUGE_VAL);  // not started: the very next sample
+  ASSERT_TRUE(rate_gate_pass(&g, 1, 1.0, 0.001));
+  EXPECT_DOUBLE_EQ(rate_gate_next_due_s(g), 1.02);  // 50 Hz: one period later
+  // On a 1 kHz stream the sample that passes next is the first within dt/2 of 1.02.
+  std::uint64_t seq = 1;
+  double passed_at = 0.0;
+  for (double t = 1.001; t < 1.05 && passed_at == 0.0; t += 0.001)
+    if (rate_gate_pass(&g, ++seq, t, 0.001)) passed_at = t;
+  EXPECT_NEAR(passed_at, 1.020, 1e-9);  // 1.019 + 0.0005 < 1.02: not yet
+  EXPECT_EQ(rate_gate_next_due_s(make_rate_gate(0.0)), -HUGE_VAL);  // every sample
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -318,6 +319,24 @@ TEST_F(SocketServerTest, WatchStreamsAtTheRequestedRateThenStops) {
   EXPECT_EQ(command(c, R"({"cmd":"watch","enable":false})").at("attitude").at("enable"), false);
   got = run(1.0, &seq);
   EXPECT_EQ(got[c].size(), 0u);
+}
+
+TEST_F(SocketServerTest, NextOutputDueIsTheEarliestStreamOfAnyClient) {
+  start();
+  EXPECT_EQ(server_->next_output_due_s(), HUGE_VAL);  // nobody connected
+  const auto a = connect_peer();
+  const auto b = connect_peer();
+  server_->poll(10);
+  EXPECT_EQ(server_->next_output_due_s(), HUGE_VAL);  // connected, no stream on
+  command(a, R"({"cmd":"watch","rate_hz":10})");
+  EXPECT_EQ(server_->next_output_due_s(), -HUGE_VAL);  // the first sample goes out
+  server_->on_tick(snap(1));                           // t = 1000.005
+  EXPECT_DOUBLE_EQ(server_->next_output_due_s(), 1000.005 + 0.1);
+  command(b, R"({"cmd":"raw","rate_hz":40})");
+  server_->on_tick(snap(2));  // b's first RAW: its next at 1000.010 + 0.025
+  EXPECT_DOUBLE_EQ(server_->next_output_due_s(), 1000.010 + 0.025);
+  command(b, R"({"cmd":"raw","enable":false})");
+  EXPECT_DOUBLE_EQ(server_->next_output_due_s(), 1000.005 + 0.1);
 }
 
 TEST_F(SocketServerTest, WatchRateIsCappedAtTheLoopRate) {

@@ -122,6 +122,38 @@ class Basics(DaemonTest):
         seqs = [r["seq"] for r in raws]
         self.assertEqual(seqs, list(range(seqs[0], seqs[0] + 200)), "raw at the loop rate has no gaps")
 
+    def test_io_thread_wakes_for_the_streams_not_for_every_sample(self):
+        # 1 kHz loop, CAN off. The I/O thread (the main thread) drains the ring when a
+        # stream falls due and at least every 100 ms: with no stream about 10 wake-ups
+        # a second (plus its 100 ms epoll timeout), with one watcher at 50 Hz about 50
+        # more; not the 1000 a second of a drain per sample. Each wake-up is one
+        # voluntary context switch of that thread.
+        d = self.start(rate_hz=1000)
+        def switches():
+            with open("/proc/%d/task/%d/status" % (d.proc.pid, d.proc.pid)) as f:
+                return int([l for l in f if l.startswith("voluntary_ctxt_switches")][0].split()[1])
+        time.sleep(0.3)
+        s0, t0 = switches(), time.monotonic()
+        time.sleep(2.0)
+        idle_rate = (switches() - s0) / (time.monotonic() - t0)
+        self.assertLess(idle_rate, 40, "no stream: %.0f wake-ups/s" % idle_rate)
+        self.assertGreater(idle_rate, 5, "the drain still runs: %.0f wake-ups/s" % idle_rate)
+
+        c = d.client()
+        c.send({"cmd": "watch", "rate_hz": 50})
+        c.next_of("WATCH")
+        s0, t0 = switches(), time.monotonic()
+        delays = []
+        for _ in range(100):  # 2 s at 50 Hz
+            m = c.next_of("ATTITUDE")
+            delays.append(time.clock_gettime(time.CLOCK_MONOTONIC) - m["t"])
+        rate = (switches() - s0) / (time.monotonic() - t0)
+        self.assertLess(rate, 100, "one 50 Hz watcher: %.0f wake-ups/s" % rate)
+        # It wakes for the sample the stream takes, not at the next 100 ms drain: the
+        # typical delay from the sample's time to its receipt is well under one stream
+        # period (about 0.2 ms here; a drain that missed it would give 10-100 ms).
+        self.assertLess(statistics.median(delays), 0.005, "median delay %.4f s" % statistics.median(delays))
+
     def test_sigterm_stops_cleanly_and_removes_the_socket(self):
         d = self.start()
         sock = d.sock
