@@ -217,11 +217,18 @@ struct Daemon {
     const double period_s = 1.0 / cfg.loop.rate_hz;
     const double due_s = last_sample_t_s + period_s;
     if (last_sample_t_s > 0.0 && now_s < due_s + kDrainMargin_s)
-      arm_drain(last_sample_t_s + samples_until_output(period_s) * period_s + kDrainMargin_s);
+      // No later than periodic()'s next deadline (watchdog ping, STATUS).
+      arm_drain(
+          std::fmin(last_sample_t_s + samples_until_output(period_s) * period_s + kDrainMargin_s,
+                    std::fmax(now_s, next_periodic_s())));
     else if (last_sample_t_s > 0.0 && now_s < due_s + 0.5 * period_s)
       arm_drain(now_s + kDrainRetry_s);
     else
       arm_drain(now_s + period_s);
+  }
+
+  double next_periodic_s() const {
+    return watchdog_interval_s > 0.0 ? std::fmin(next_watchdog_s, next_status_s) : next_status_s;
   }
 
   bool setup(std::string* error);
@@ -423,9 +430,9 @@ void Daemon::io_loop() {
     }
     if (server) server->poll(0);
     const double now = mono_s();
-    rearm_drain(now);
     if (can) can->poll(now);
     periodic(now);
+    rearm_drain(now);
   }
 }
 

@@ -123,8 +123,8 @@ TEST(RtLoop, LateWakeupCountsMissedPeriodsAndReAlignsWithoutCatchUpBurst) {
   // machine may add late wake-ups of its own; they only add to the count.)
   SimFaults f;
   f.block = {0.3, 0.2};
+  const double t_before = mono_now_s();  // the simulator's clock starts after this
   Rig rig(200.0, f);
-  const double t_before = mono_now_s();
   rig.run_for(1.5);
   const double t_after = mono_now_s();
   const LoopStats s = rig.loop->stats();
@@ -143,7 +143,7 @@ TEST(RtLoop, LateWakeupCountsMissedPeriodsAndReAlignsWithoutCatchUpBurst) {
     EXPECT_GE(e.late_s, 0.195);
     EXPECT_LT(e.late_s, 0.205 + 0.05);
     EXPECT_EQ(e.missed, static_cast<std::uint32_t>(e.late_s / 0.005));
-    EXPECT_GT(e.t_s, t_before + 0.3);
+    EXPECT_GE(e.t_s, t_before + 0.3 + 0.2);  // the wake-up after the blocked read ends
     EXPECT_LT(e.t_s, t_after);
   }
   EXPECT_EQ(found, 1);

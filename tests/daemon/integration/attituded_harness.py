@@ -115,10 +115,16 @@ class StallWitness:
     def unexplained(self, before, after):
         """The overrun events between two STATS answers that no machine stall explains.
 
-        An event (a wake-up late by `late` at t) is explained by a witness spike (late by
-        `lat` at TS) when the two late intervals [t - late, t] and [TS - lat, TS] overlap
-        and the witness was late by at least late - 2 ms (it wakes every 1 ms, so a stall
-        that delays the loop by `late` delays its witness by at least late - 1 ms).
+        An event (late by `late`, at t) and a witness spike (late by `lat`, at TS) are the
+        same stall when the late intervals [t - late, t] and [TS - lat, TS] overlap. Then:
+        - cause "work" (the tick itself ran past the deadline: a slow read, a slow step):
+          the daemon's own time, unless the witness was stalled at least as long,
+          lat >= late - 2 ms (it wakes every 1 ms, so a stall that delays the loop by
+          `late` delays it by at least late - 1 ms);
+        - cause "wakeup" (the loop was asleep in clock_nanosleep and woke late): the
+          daemon's code was not running, so any witnessed stall of the machine at that
+          time explains it. On a saturated 2-vCPU VM the two see the same jitter unequally
+          (a 6.3 ms late wake-up beside a 3.2 ms witness spike in the load test).
         Returns (unexplained events, text for the failure message).
         """
         n = after["loop"]["late_wakeups"] - before["loop"]["late_wakeups"]
@@ -134,12 +140,13 @@ class StallWitness:
         bad = []
         for e in events:
             t, late = e["t_s"], e["late_us"] * 1e-6
-            ok = any(ts - lat <= t + slack and t - late <= ts + slack and lat >= late - slack
+            need = late - slack if e["cause"] == "work" else 0.0
+            ok = any(ts - lat <= t + slack and t - late <= ts + slack and lat >= need
                      for _, lat, ts in spikes)
             if not ok:
                 bad.append(e)
-        near = [s for s in spikes if s[1] >= 0.002 and any(abs(s[2] - e["t_s"]) < 1.0 for e in events)]
-        return bad, "overruns %s; witness spikes over 2 ms (cpu, late s, t s) within 1 s: %s" % (events, near)
+        near = [s for s in spikes if any(abs(s[2] - e["t_s"]) < 0.05 for e in events)]
+        return bad, "overruns %s; witness spikes (cpu, late s, t s) within 50 ms: %s" % (events, near)
 
 
 def periods(after, before):

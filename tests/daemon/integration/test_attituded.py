@@ -380,13 +380,21 @@ class OverrunJudge(DaemonTest):
 
     def test_a_stall_the_witness_saw_is_excused_and_others_are_not(self):
         before = stats_with(3, [])
-        ev = {"t_s": 100.0, "late_us": 20000.0, "missed": 4, "cause": "wakeup"}
+        ev = {"t_s": 100.0, "late_us": 20000.0, "missed": 4, "cause": "work"}
         after = stats_with(4, [ev])
         # The witness late by 21 ms, waking 1 ms after the loop: the same stall.
         self.assertEqual(self.witness_with([(0, 0.021, 100.001)]).unexplained(before, after)[0], [])
-        # Too short (5 ms against 20 ms), too early, too late: not the same stall.
+        # A tick that ran long: too short a witness stall (5 ms against 20 ms), one too
+        # early, one too late: not the same stall.
         for spike in [(0, 0.005, 100.0), (0, 0.021, 99.95), (1, 0.021, 100.05)]:
             self.assertEqual(self.witness_with([spike]).unexplained(before, after)[0], [ev], spike)
+        # A late wake-up (the loop asleep): any witnessed stall at that time explains it,
+        # none at another time does.
+        wake = dict(ev, cause="wakeup")
+        after_wake = stats_with(4, [wake])
+        self.assertEqual(self.witness_with([(0, 0.005, 100.0)]).unexplained(before, after_wake)[0], [])
+        for spike in [(0, 0.005, 99.95), (1, 0.005, 100.05)]:
+            self.assertEqual(self.witness_with([spike]).unexplained(before, after_wake)[0], [wake], spike)
         # No overrun in the window: nothing to explain, whatever the witness saw.
         self.assertEqual(self.witness_with([]).unexplained(after, after)[0], [])
         # More events than the daemon's log holds: cannot be judged, so not excused.
