@@ -17,6 +17,7 @@ import multiprocessing as mp
 import os
 import selectors
 import socket
+import statistics
 import sys
 import time
 import unittest
@@ -253,7 +254,16 @@ class SocketLoad(unittest.TestCase):
                             cpu, stall, min(c["count"] for c in watch)))
         self.assertLessEqual(rss_max - rss_base, RSS_GROWTH_KIB, "VmRSS grew under load: %s" % warm)
         self.assertGreaterEqual(fd_min, fd_steady)
-        self.assertLessEqual(fd_max, fd_steady + CHURNERS + 4 + 1)  # + the stats client
+        # Above the steady connections: the 4 hostile clients, the stats client, and the
+        # churners' connections that they closed and whose EOF the daemon has not read
+        # yet. Those pile up while the I/O thread waits for a CPU (~7000 cycles/s: a 5 ms
+        # wait leaves ~35), so the bound is loose; a leak shows as a trend instead. One
+        # fd in 1000 cycles would add ~140 between the first and the last third.
+        self.assertLessEqual(fd_max, fd_steady + 4 + 1 + 5 * CHURNERS)
+        third = len(warm) // 3
+        first = statistics.mean(s[2] for s in warm[:third])
+        last = statistics.mean(s[2] for s in warm[-third:])
+        self.assertLessEqual(last, first + 5, "fd count grew under load: %s" % [s[2] for s in warm])
         # Everyone gone: back to the idle fd count.
         end = time.monotonic() + 5
         while d.fd_count() != idle_fds and time.monotonic() < end:
