@@ -260,6 +260,10 @@ class Daemon:
             if first["class"] == "ATTITUDE":
                 break
             time.sleep(0.02)
+        # ... and whose count of clients no longer holds these probes (their EOF read),
+        # so tests of max_clients start from zero.
+        while time.monotonic() < end and self.stats()["socket"]["clients"] > 1:
+            time.sleep(0.01)
 
     def write_config(self, sim='scenario = "rest"', rate_hz=200, filter="", tempcal="", socket_extra="",
                      max_clients=32):

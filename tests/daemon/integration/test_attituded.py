@@ -357,6 +357,7 @@ class BadInput(DaemonTest):
     def test_client_beyond_max_clients_gets_error_and_is_closed(self):
         d = self.start(max_clients=4)
         keep = [d.client() for _ in range(4)]
+        self.assertEqual([k.version["class"] for k in keep], ["VERSION"] * 4)
         extra = Client(d.sock)  # reads VERSION or ERROR as its first line
         first = extra.version
         msg = first if first["class"] == "ERROR" else extra.next()
