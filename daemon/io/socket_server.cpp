@@ -230,15 +230,22 @@ int SocketServer::poll(int timeout_ms) {
     if (errno != EINTR) ++counters_.errors;
     return 0;
   }
+  // Clients first, then accepts: a client that hung up in the same instant as a new one
+  // connected is gone before max_clients is checked, whatever order epoll gave them in.
+  bool listen_ready = false;
   for (int i = 0; i < n; ++i) {
     const epoll_event& ev = events[i];
     if (ev.data.fd == listen_fd_) {
-      accept_clients();
+      listen_ready = true;
     } else if (Client* c = find_client(ev.data.fd); c != nullptr && !c->closed) {
       handle_client_event(c, ev.events);
     }
   }
   sweep_closed();
+  if (listen_ready) {
+    accept_clients();
+    sweep_closed();
+  }
   return n;
 }
 

@@ -478,6 +478,21 @@ TEST_F(SocketServerTest, ClientsBeyondMaxClientsGetErrorAndAreClosed) {
   EXPECT_EQ(server_->clients(), 2u);
 }
 
+TEST_F(SocketServerTest, AHangUpSeenWithANewConnectionFreesItsSlotFirst) {
+  // max_clients 1: b connects, then a hangs up, both before the server looks. Epoll
+  // reports the listening socket first; the slot a left is still free for b.
+  params_.max_clients = 1;
+  start();
+  const auto a = connect_peer();
+  peers_.push_back(Peer(connect_to(params_.path)));
+  const std::size_t b = peers_.size() - 1;
+  ::close(peers_[a].fd);
+  peers_[a].fd = -1;
+  EXPECT_EQ(next(b).value("class", ""), "VERSION");
+  EXPECT_EQ(server_->clients(), 1u);
+  EXPECT_EQ(server_->counters().rejected, 0u);
+}
+
 TEST_F(SocketServerTest, ClientThatNeverReadsLosesMessagesOthersDoNot) {
   params_.send_buffer_bytes = 16 * 1024;
   start();
