@@ -108,11 +108,16 @@ std::string format_tempcal(const Tempcal& cal, const std::string& comment) {
     const auto& a = *cal.gyro[i];
     o << "\n[gyro." << kAxes[i] << "]\npoly = [";
     // Shortest text that reads back to the same double (10 digits could overflow
-    // 1.7976931348623157e308 to inf, found by tests/fuzz/fuzz_tempcal).
+    // 1.7976931348623157e308 to inf, found by tests/fuzz/fuzz_tempcal), always as a TOML
+    // float: the shortest form of 1.7976931348623157e20 is the 21-digit
+    // "179769313486231568384", which TOML reads as an integer beyond 64 bits (also found
+    // by the fuzzer), so a form with neither '.' nor an exponent gets ".0".
     for (std::size_t j = 0; j < a.poly.size(); ++j) {
-      char num[32];
-      const auto r = std::to_chars(num, num + sizeof num, a.poly[j]);
-      o << (j ? ", " : "") << std::string_view(num, static_cast<std::size_t>(r.ptr - num));
+      char num[40];
+      const auto r = std::to_chars(num, num + sizeof num - 2, a.poly[j]);
+      std::string_view text(num, static_cast<std::size_t>(r.ptr - num));
+      o << (j ? ", " : "") << text;
+      if (text.find_first_of(".e") == std::string_view::npos) o << ".0";
     }
     o << "]   # c0, c1, ... in deg/s, T in degC\n";
     o << "t_min = " << std::fixed << std::setprecision(3) << a.t_min_c << "\n";

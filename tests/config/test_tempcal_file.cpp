@@ -38,6 +38,23 @@ TEST(TempcalFile, RoundTripsThroughFormat) {
   EXPECT_DOUBLE_EQ(back->gyro[1]->t_max_c, 99.5);
 }
 
+TEST(TempcalFile, CoefficientsReadBackBitForBitAtTheExtremes) {
+  // Whole-valued doubles past 2^63 print shortest as bare digits, which TOML would read
+  // as an out-of-range integer; the largest finite double must not become inf.
+  Tempcal cal;
+  cal.gyro[0] =
+      AxisTempcal{{1.7976931348623157e20, 8.0, -1e300, 1.7976931348623157e308}, 10.0, 20.0};
+  cal.gyro[2] = AxisTempcal{{0.0, -0.0, 5e-324, 9007199254740993.0}, -40.0, 85.0};
+  std::string err;
+  const auto back = parse_tempcal(format_tempcal(cal, "extremes"), "f", &err);
+  ASSERT_TRUE(back) << err;
+  for (std::size_t axis : {0u, 2u}) {
+    ASSERT_TRUE(back->gyro[axis]);
+    for (std::size_t i = 0; i < 4; ++i)
+      EXPECT_EQ(back->gyro[axis]->poly[i], cal.gyro[axis]->poly[i]) << axis << " c" << i;
+  }
+}
+
 TEST(TempcalFile, ErrorsNameFileLineAndKey) {
   std::string err;
   EXPECT_FALSE(
