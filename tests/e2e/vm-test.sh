@@ -361,8 +361,11 @@ atleast "can up: can.frames_sent after up" "$(delta can.frames_sent /tmp/st1 /tm
 atleast "can up/down: ATTITUDE gap in candump, s" "$(get /tmp/updown.sum ATTITUDE.max_gap_s)" 1.5
 # candump itself loses frames when the starved VM cannot schedule it (its socket's
 # receive queue overflows), which shows as a counter break on the receiving side; so
-# this check is judged like the timing checks.
-tnear "can up/down: rolling-counter breaks (DBC: +1 per frame sent)" "$(get /tmp/updown.sum ATTITUDE.counter_breaks)" 0 0
+# this check is judged like the timing checks. One break is allowed: a frame that
+# send() accepted in the instant the link went down is dropped by the kernel on its way
+# to the receivers (vcan loops it back through the backlog, which a downed device
+# discards), after the daemon counted it as sent.
+tnear "can up/down: rolling-counter breaks (DBC: +1 per frame sent; 1 frame may die at the down edge)" "$(get /tmp/updown.sum ATTITUDE.counter_breaks)" 0 1
 capture resumed 1
 tnear "can up: ATTITUDE rate after up, Hz" "$(get /tmp/resumed.sum ATTITUDE.rate_hz)" $DBC_RATE_ATTITUDE $((DBC_RATE_ATTITUDE / 20))
 
