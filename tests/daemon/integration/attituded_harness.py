@@ -130,9 +130,9 @@ class StallWitness:
         n = after["loop"]["late_wakeups"] - before["loop"]["late_wakeups"]
         if n == 0:
             return [], ""
-        events = after["loop"]["recent_overruns"][-n:] if n <= len(after["loop"]["recent_overruns"]) else None
+        events = after["loop"]["recent_overruns"][-n:]
         spikes = self.collect()
-        if events is None or len(events) < n:
+        if len(events) < n:
             return [{"count": n}], "%d overrun events, more than the daemon's log keeps" % n
         if self.error:
             return events, self.error
