@@ -6,6 +6,7 @@
 add_library(att_drivers STATIC
   bus.cpp
   clock.cpp
+  gpiod_edges.cpp
   linux_i2c_bus.cpp
   registry.cpp
   sample_clock.cpp
@@ -20,5 +21,9 @@ target_include_directories(att_drivers PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE
 find_library(ATT_I2C_LIBRARY NAMES i2c REQUIRED)
 find_path(ATT_I2C_INCLUDE_DIR NAMES i2c/smbus.h REQUIRED)
 target_include_directories(att_drivers SYSTEM PRIVATE ${ATT_I2C_INCLUDE_DIR})
-target_link_libraries(att_drivers PUBLIC att_core att_files ${ATT_I2C_LIBRARY} PRIVATE att_warnings)
+# libgpiod v1 (Debian libgpiod-dev): the data-ready line (data_ready.hpp).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
+target_link_libraries(att_drivers PUBLIC att_core att_files ${ATT_I2C_LIBRARY}
+                      PRIVATE PkgConfig::GPIOD att_warnings)
 set_target_properties(att_drivers PROPERTIES POSITION_INDEPENDENT_CODE ON)

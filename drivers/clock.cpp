@@ -7,6 +7,12 @@
 
 namespace att {
 
+std::int64_t monotonic_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
 double MonotonicClock::now_s() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);

@@ -2,7 +2,12 @@
 #pragma once
 // Injected time: a monotonic clock and a sleeper. The driver and the simulator take a
 // Clock& so tests run on a fake clock and never sleep for real.
+#include <cstdint>
+
 namespace att {
+
+// CLOCK_MONOTONIC in integer ns (schedules kept in ns never drift).
+std::int64_t monotonic_ns();
 
 class Clock {
  public:

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "attitude/mounting.hpp"
+#include "data_ready.hpp"
 #include "sensor.hpp"
 
 namespace att {
@@ -71,6 +72,7 @@ struct SensorSetup {
   const SensorDriverConfigs* drivers = nullptr;  // every driver's settings
   std::string config_source;                     // config file path, for relative paths
   Mounting mounting;                             // chip -> body (sensor.rotation)
+  GpioLine data_ready_pin;                       // sensor.drdy_gpio; empty: none
 };
 
 struct SensorDriverEntry {
@@ -85,6 +87,8 @@ struct SensorDriverEntry {
   // The gyro full scale the settings select, deg/s: the bound of a plausible zero-rate
   // offset (a tempcal beyond it is refused).
   double (*gyro_full_scale_dps)(const SensorDriverConfigs& drivers);
+  // The chip can pulse a data-ready pin at each sample (sensor.drdy_gpio is allowed).
+  bool data_ready_pin = false;
 };
 
 // Every driver, in the order they are documented.

@@ -123,6 +123,13 @@ class ImuDriver {
   // Every new sample (see SensorBatch) into *out; never sleeps beyond the transfers.
   // Recovery runs inside read().
   virtual void read(SensorBatch* out) = 0;
+  // As read(), right after the chip's data-ready edge at edge_t_s (CLOCK_MONOTONIC, s;
+  // sensor.drdy_gpio): a driver that dates samples may date the newest by the edge.
+  // Default: the edge is ignored.
+  virtual void read_after_edge(SensorBatch* out, double edge_t_s) {
+    (void)edge_t_s;
+    read(out);
+  }
   // After a failed init(), for a daemon that soldiers on: from now on read() retries
   // the start-up in non-blocking steps with back-off (status reinitialising, flag
   // sensor_fault) and delivers samples once the chip answers. False when retrying

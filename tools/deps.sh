@@ -7,7 +7,7 @@
 set -euo pipefail
 
 build=(cmake g++ make pkg-config libeigen3-dev libtomlplusplus-dev nlohmann-json3-dev
-       libi2c-dev libsystemd-dev libcli11-dev scdoc)
+       libi2c-dev libgpiod-dev libsystemd-dev libcli11-dev scdoc)
 test=(libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox python3 systemd man-db rt-tests)
 plot=(gnuplot-nox)
 

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -62,6 +63,11 @@ constexpr io::CounterField<LoopStats> kLoopCounterFields[] = {
     {"sensor_silent", &LoopStats::sensor_silent},
     {"reloads", &LoopStats::reloads},
     {"stream_overruns", &LoopStats::raw_ring_full},
+    {"drdy_edges", &LoopStats::drdy_edges},
+    {"drdy_timeouts", &LoopStats::drdy_timeouts},
+    {"drdy_errors", &LoopStats::drdy_errors},
+    {"drdy_fallbacks", &LoopStats::drdy_fallbacks},
+    {"drdy_restamped", &LoopStats::drdy_restamped},
 };
 
 json loop_json(const LoopStats& s) {
@@ -182,6 +188,7 @@ struct Daemon {
   std::unique_ptr<ImuDriver> sensor;
   std::unique_ptr<Pipeline> pipeline;
   std::unique_ptr<io::Handoff> handoff;
+  std::unique_ptr<DataReadyEdges> edges;  // sensor.drdy_gpio; outlives the loop
   std::unique_ptr<RtLoop> loop;
   io::Outputs outputs;      // built by output_registry(), in its order
   io::StatsSections stats;  // the STATS document, every output's section among them
@@ -349,12 +356,33 @@ bool Daemon::setup(std::string* error) {
     log::write(log::warning, "mlockall: %s; page faults may delay the loop (raise LimitMEMLOCK)",
                std::strerror(errno));
 
+  if (!cfg.sensor.data_ready_pin.empty()) {
+    // Edges slower than the loop would time out at every tick: a setup to fix.
+    if (sensor->sample_rate_hz() < cfg.loop.rate_hz) {
+      char msg[200];
+      std::snprintf(msg, sizeof msg,
+                    "sensor.drdy_gpio: the chip samples at %g Hz, slower than loop.rate_hz %g; "
+                    "lower loop.rate_hz or sensor.sample_rate_div",
+                    sensor->sample_rate_hz(), cfg.loop.rate_hz);
+      *error = msg;
+      return false;
+    }
+    std::string why;
+    edges = open_gpiod_edges(cfg.sensor.data_ready_pin, &why);
+    if (!edges) {
+      *error = "sensor.drdy_gpio: " + why;
+      return false;
+    }
+    log::write(log::info, "data-ready: waiting on %s (rising edges of the chip's INT pin)",
+               edges->describe().c_str());
+  }
+
   handoff = std::make_unique<io::Handoff>();
   LoopParams lp;
   lp.rate_hz = cfg.loop.rate_hz;
   lp.priority = cfg.loop.priority;
   lp.cpu = cfg.loop.cpu;
-  loop = std::make_unique<RtLoop>(*sensor, *pipeline, *handoff, lp);
+  loop = std::make_unique<RtLoop>(*sensor, *pipeline, *handoff, lp, edges.get());
   if (!loop->start(error)) return false;
   const LoopSetup& su = loop->setup();
   if (su.sched_errno)

@@ -97,14 +97,20 @@ struct LoopStats {
   std::uint64_t sensor_silent = 0;  // ticks stale because the chip made no sample (FIFO empty)
   std::uint64_t reloads = 0;        // parameter sets taken over from the I/O thread
   std::uint64_t raw_ring_full = 0;  // snapshots the I/O side had no room for
-  LatencyHistogram latency;         // wake-up latency after the absolute deadline
-  RunningStats dt_s;                // time between consecutive samples read, s (every
-                                    // sample, rejected ones included)
-  SensorCounterTable sensor;        // the driver's counters, by name
-  std::uint32_t sensor_flags = 0;   // SensorFlag bits
-  std::string_view sensor_state;    // driver state name (static storage), "" before the first
-                                    // publication
-  SampleClockReport sample_clock;   // the chip's sample period, estimated by the driver
+  // Data-ready edges (sensor.drdy_gpio); zeros without one.
+  std::uint64_t drdy_edges = 0;      // ticks that read right after the chip's edge
+  std::uint64_t drdy_timeouts = 0;   // waits with no edge (the tick read on the timer)
+  std::uint64_t drdy_errors = 0;     // waits the line failed
+  std::uint64_t drdy_fallbacks = 0;  // times the loop went to the timer for a while
+  std::uint64_t drdy_restamped = 0;  // edge stamps not on CLOCK_MONOTONIC (replaced)
+  LatencyHistogram latency;          // wake-up latency after the absolute deadline
+  RunningStats dt_s;                 // time between consecutive samples read, s (every
+                                     // sample, rejected ones included)
+  SensorCounterTable sensor;         // the driver's counters, by name
+  std::uint32_t sensor_flags = 0;    // SensorFlag bits
+  std::string_view sensor_state;     // driver state name (static storage), "" before the first
+                                     // publication
+  SampleClockReport sample_clock;    // the chip's sample period, estimated by the driver
   PipelineCounters pipeline;
   PipelineStatus filter;  // what the chain believes now (mode, bias, drift)
   double rate_hz = 0.0;   // configured wake-up rate

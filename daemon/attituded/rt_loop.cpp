@@ -9,15 +9,13 @@
 #include <cmath>
 #include <cstring>
 
+#include "drivers/clock.hpp"
+
 namespace att {
 namespace {
 
 // The schedule is kept in integer nanoseconds so that it never drifts.
-std::int64_t mono_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
+std::int64_t mono_ns() { return monotonic_ns(); }
 
 double mono_s() { return static_cast<double>(mono_ns()) * 1e-9; }
 
@@ -52,10 +50,13 @@ __attribute__((noinline)) void prefault_stack(std::size_t bytes) {
 }  // namespace
 
 RtLoop::RtLoop(ImuDriver& sensor, Pipeline& pipeline, io::Handoff& handoff,
-               const LoopParams& params)
-    : sensor_(sensor), pipeline_(pipeline), handoff_(handoff), params_(params) {
+               const LoopParams& params, DataReadyEdges* edges)
+    : sensor_(sensor), edges_(edges), pipeline_(pipeline), handoff_(handoff), params_(params) {
   stats_.rate_hz = params.rate_hz;
   const double chip_hz = sensor_.sample_rate_hz();
+  // Edges need a chip rate to wait on; the daemon refuses a chip slower than the loop.
+  if (chip_hz <= 0.0) edges_ = nullptr;
+  if (edges_ != nullptr) chip_period_ns_ = static_cast<std::int64_t>(std::llround(1e9 / chip_hz));
   silent_after_s_ = 2.0 / params.rate_hz + (chip_hz > 0.0 ? 1.0 / chip_hz : 0.0);
   // Readers see the driver's state and counters from the start, not zeros.
   copy_sensor_health();
@@ -137,11 +138,14 @@ void RtLoop::run() {
   int since_publish = publish_every - 1;  // the first tick publishes: STATS never shows 0 ticks
   bool work_late = false;
   while (!stop_.load(std::memory_order_acquire)) {
-    const timespec deadline = to_timespec(next_ns);
+    // With edges, wake half a chip period early to catch the sample nearest the deadline.
+    const bool on_edges = edges_ != nullptr && next_ns >= timer_until_ns_;
+    const std::int64_t wake_ns = on_edges ? next_ns - chip_period_ns_ / 2 : next_ns;
+    const timespec deadline = to_timespec(wake_ns);
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, nullptr) == EINTR) {
     }
     const std::int64_t woke_ns = mono_ns();
-    const std::int64_t late_ns = woke_ns - next_ns;
+    const std::int64_t late_ns = woke_ns - wake_ns;
     ++stats_.ticks;
     stats_.latency.add(static_cast<double>(late_ns) * 1e-9);
     if (late_ns >= period_ns) {
@@ -157,9 +161,11 @@ void RtLoop::run() {
                                               static_cast<std::uint32_t>(missed), work_late});
       next_ns += missed * period_ns;
     }
-    next_ns += period_ns;
+    const std::int64_t edge_ns = on_edges ? wait_for_edge(next_ns) : -1;
+    // The next deadline: a period after the chip's edge, else after this one.
+    next_ns = (edge_ns >= 0 ? edge_ns : next_ns) + period_ns;
 
-    tick();
+    tick(edge_ns >= 0 ? static_cast<double>(edge_ns) * 1e-9 : -1.0);
     // Past the next deadline already: the next wake-up is late because of this tick.
     work_late = mono_ns() > next_ns;
 
@@ -176,6 +182,32 @@ void RtLoop::run() {
   stats_pub_.write(stats_);
 }
 
+std::int64_t RtLoop::wait_for_edge(std::int64_t next_ns) {
+  constexpr int kMissesBeforeTimer = 3;
+  constexpr std::int64_t kTimerAloneNs = 1'000'000'000;  // then edges are tried again
+  const std::int64_t not_before_ns = next_ns - chip_period_ns_ / 2;
+  const std::int64_t until_ns = next_ns + chip_period_ns_ + chip_period_ns_ / 2;
+  std::int64_t edge_ns = -1;
+  int err_no = 0;
+  const EdgeWait w = edges_->wait(not_before_ns, until_ns, &edge_ns, &err_no);
+  stats_.drdy_restamped = edges_->restamped();
+  if (w == EdgeWait::edge) {
+    ++stats_.drdy_edges;
+    edge_misses_ = 0;
+    return edge_ns;
+  }
+  if (w == EdgeWait::timeout) {
+    ++stats_.drdy_timeouts;
+    if (++edge_misses_ < kMissesBeforeTimer) return -1;
+  } else {
+    ++stats_.drdy_errors;
+  }
+  ++stats_.drdy_fallbacks;
+  edge_misses_ = 0;
+  timer_until_ns_ = mono_ns() + kTimerAloneNs;
+  return -1;
+}
+
 void RtLoop::copy_sensor_health() {
   stats_.sensor.clear();
   sensor_.counters(&stats_.sensor);
@@ -184,7 +216,7 @@ void RtLoop::copy_sensor_health() {
   stats_.sample_clock = sensor_.sample_clock();
 }
 
-void RtLoop::tick() {
+void RtLoop::tick(double edge_t_s) {
   // Take new parameters only once the I/O side has collected the ones the last reload
   // replaced: one retired slot, never overwritten (that would leak them).
   PipelineParams* p = retired_.load(std::memory_order_acquire) == nullptr
@@ -199,7 +231,10 @@ void RtLoop::tick() {
     stats_due_ = true;  // STATS shows the new settings from this tick on
   }
 
-  sensor_.read(&batch_);
+  if (edge_t_s >= 0.0)
+    sensor_.read_after_edge(&batch_, edge_t_s);
+  else
+    sensor_.read(&batch_);
   // Beside the driver's monotonic stamps, taken right after its transfers completed.
   const std::int64_t wall_ns = realtime_ns();
   const double read_s = mono_s();

@@ -8,6 +8,15 @@
 // sample publishes the last estimate flagged sensor_fault and stale, with its age
 // (io::AttitudeSnapshot). An outage's start and end go to the I/O thread as two
 // io::SensorEvent (handoff.sensor_events), never one per tick.
+//
+// With a data-ready line (DataReadyEdges, sensor.drdy_gpio) each tick is locked to the
+// chip's sample clock: the loop sleeps until half a chip period before its deadline,
+// waits for the chip's edge (until one and a half periods after the deadline: two
+// periods in all), reads at once and dates the newest sample by the edge's kernel
+// stamp; the next deadline is that edge plus the loop period, so the loop wakes at the
+// chip sample nearest to each period. A wait with no edge reads on the timer (counted);
+// three in a row, or a failing line, put the loop on the timer alone for a second,
+// then it waits on edges again.
 #include <pthread.h>
 #include <atomic>
 #include <cstdint>
@@ -15,6 +24,7 @@
 
 #include "attitude/pipeline.hpp"
 #include "attituded/loop_params.hpp"
+#include "drivers/data_ready.hpp"
 #include "drivers/sensor.hpp"
 #include "loop_stats.hpp"
 #include "snapshot.hpp"
@@ -31,7 +41,9 @@ struct LoopSetup {
 
 class RtLoop {
  public:
-  RtLoop(ImuDriver& sensor, Pipeline& pipeline, io::Handoff& handoff, const LoopParams& params);
+  // edges: the chip's data-ready line, or null for the timer alone; it must outlive the loop.
+  RtLoop(ImuDriver& sensor, Pipeline& pipeline, io::Handoff& handoff, const LoopParams& params,
+         DataReadyEdges* edges = nullptr);
   ~RtLoop();
   RtLoop(const RtLoop&) = delete;
   RtLoop& operator=(const RtLoop&) = delete;
@@ -58,7 +70,10 @@ class RtLoop {
   static void* thread_main(void* self);
   void configure_thread();
   void run();
-  void tick();
+  void tick(double edge_t_s);  // edge_t_s: the data-ready edge read after, s; < 0: none
+  // Waits for the chip's edge around next_ns (see the header comment). Returns the
+  // edge's stamp, ns, or -1 (timer: no edge, a failed line, or falling back).
+  std::int64_t wait_for_edge(std::int64_t next_ns);
   void copy_sensor_health();  // driver state, flags and counters into stats_
   // A tick without a valid sample; cause: for the log (default: the driver's last error).
   void publish_stale(std::uint32_t sensor_flags, std::int64_t wall_ns, std::string_view cause = {});
@@ -69,6 +84,10 @@ class RtLoop {
   }
 
   ImuDriver& sensor_;
+  DataReadyEdges* edges_;
+  std::int64_t chip_period_ns_ = 0;  // the chip's nominal sample period, ns
+  int edge_misses_ = 0;              // waits in a row without an edge
+  std::int64_t timer_until_ns_ = 0;  // falling back to the timer until then, ns
   Pipeline& pipeline_;
   io::Handoff& handoff_;
   LoopParams params_;

@@ -66,6 +66,19 @@ void read_signs(TomlSection& s, const std::string& key, Vec3* out) {
   *out = Vec3(static_cast<double>(v[0]), static_cast<double>(v[1]), static_cast<double>(v[2]));
 }
 
+// sensor.drdy_gpio: "chip:line", for a driver whose chip has a data-ready pin.
+void read_drdy_gpio(TomlSection& s, SensorSection* c) {
+  if (!s.get_string("drdy_gpio", &c->drdy_gpio) || c->drdy_gpio.empty()) return;
+  std::string err;
+  if (!parse_gpio_line(c->drdy_gpio, &c->data_ready_pin, &err))
+    return s.error(s.node("drdy_gpio"), "drdy_gpio", err);
+  std::string ignored;
+  const SensorDriverEntry* e = find_sensor_driver(c->driver, &ignored);
+  if (e != nullptr && !e->data_ready_pin)
+    s.error(s.node("drdy_gpio"), "drdy_gpio",
+            "the \"" + c->driver + "\" driver has no data-ready pin; leave drdy_gpio out");
+}
+
 // The driver keys of every registered driver are read (and checked), whichever is
 // selected: a config stays valid when only sensor.driver changes.
 void read_sensor(TomlSection s, SensorSection* c) {
@@ -75,6 +88,7 @@ void read_sensor(TomlSection s, SensorSection* c) {
   read_signs(s, "accel_sign", &c->accel_sign);
   read_signs(s, "gyro_sign", &c->gyro_sign);
   for (const SensorDriverEntry& e : sensor_drivers()) c->drivers.set(e.name, e.parse(s));
+  read_drdy_gpio(s, c);
   s.finish();
 }
 
@@ -256,6 +270,7 @@ SensorSetup sensor_setup(const Config& cfg) {
   setup.drivers = &cfg.sensor.drivers;
   setup.config_source = cfg.source;
   setup.mounting = cfg.sensor.mounting;
+  setup.data_ready_pin = cfg.sensor.data_ready_pin;
   return setup;
 }
 

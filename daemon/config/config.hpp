@@ -29,6 +29,8 @@ struct SensorSection {
   Vec3 accel_sign = Vec3::Ones();    // per-axis sign applied to chip accel (+1/-1)
   Vec3 gyro_sign = Vec3::Ones();     // per-axis sign applied to chip gyro (+1/-1)
   SensorDriverConfigs drivers;       // e.g. drivers.get<Mpu6050Config>("mpu6050")
+  std::string drdy_gpio;             // "gpiochip0:17": the chip's INT pin; "": the timer only
+  GpioLine data_ready_pin;           // parsed from drdy_gpio
 };
 
 // An output's section ([can], [socket]): whether the daemon runs it, and the output's own

@@ -64,8 +64,8 @@ Enable it with:
 	systemctl enable --now attituded.socket attituded.service
 
 The service runs as the system user *attituded* (created by *systemd-sysusers*(8) from
-_/usr/lib/sysusers.d/attituded.conf_), with supplementary group *i2c*. Clients join group
-*attituded* to use the socket.
+_/usr/lib/sysusers.d/attituded.conf_), with supplementary groups *i2c* and *gpio* (a data-ready line,
+*sensor.drdy_gpio*). Clients join group *attituded* to use the socket.
 
 # SENSOR FAULTS
 

@@ -89,6 +89,21 @@ A reload (*SIGHUP* or *attitudectl reload*) re-reads the tempcal file and the
 *stuck_after* = 50
 	Identical 14-byte bursts in a row before stuck_data is flagged.
 
+*drdy_gpio* = "gpiochip0:17" (unset by default)
+	The GPIO line wired to the chip's INT pin, as "chip:line": a gpiochip by name,
+	path or number (as gpioinfo(1) shows them) and the line's offset on it. The
+	daemon enables the chip's data-ready interrupt (INT_ENABLE DATA_RDY_EN; INT_PIN_CFG
+	0: active high, push-pull, a 50 us pulse per sample) and requests rising edges
+	through libgpiod. Each loop wake-up then sleeps until half a chip period before its
+	deadline, waits for the chip's edge (two chip periods at most), reads at once and
+	dates the newest sample by the edge's kernel time (CLOCK_MONOTONIC); the next
+	deadline is a loop period after that edge, so the loop wakes at the chip sample
+	nearest each period. A wait with no edge reads on the timer; three in a row, or a
+	failing line, put the loop on its timer alone for a second (stats
+	loop.drdy_timeouts, drdy_errors, drdy_fallbacks). Unset: the timer alone. The
+	daemon refuses to start when the line cannot be requested, or when the chip samples
+	slower than *loop.rate_hz*. Not for the "sim" driver.
+
 ## [sensor.sim]
 
 The simulator, used when *sensor.driver* = "sim".

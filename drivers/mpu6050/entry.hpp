@@ -57,6 +57,7 @@ inline constexpr SensorDriverEntry kDriverEntry = {
     [](const SensorDriverConfigs& d) {
       return static_cast<double>(d.get<Mpu6050Config>("mpu6050").gyro_range);
     },
+    true,  // INT pin: INT_ENABLE DATA_RDY_EN
 };
 
 }  // namespace att::mpu6050

@@ -92,7 +92,10 @@ bool Mpu6050::build_table() {
       {Register::GYRO_CONFIG, fs(gyro_fs_sel(config_.gyro_range))},
       {Register::ACCEL_CONFIG, fs(accel_fs_sel(config_.accel_range))},
       {Register::FIFO_EN, config_.fifo ? mpu6050::kFifoEnImu : std::uint8_t{0}},
-      {Register::INT_ENABLE, 0x00},  // polled, no interrupt pin use
+      // The INT pin pulses at each new sample for sensor.drdy_gpio; else no pin use.
+      {Register::INT_PIN_CFG, 0x00},  // active high, push-pull, 50 us pulse, bypass off
+      {Register::INT_ENABLE,
+       config_.data_ready_int ? std::uint8_t{mpu6050::DATA_RDY} : std::uint8_t{0}},
       // FIFO on (or off, polled bursts); I2C master off.
       {Register::USER_CTRL, config_.fifo ? std::uint8_t{mpu6050::FIFO_EN_BIT} : std::uint8_t{0}},
   };
@@ -321,7 +324,7 @@ Mpu6050Reading Mpu6050::read_chip() {
   ++counters_.reads;
   std::array<std::uint8_t, mpu6050::kBurstBytes> bytes{};
   BusError e = count(bus_.read_block(addr(Register::ACCEL_XOUT_H), bytes.data(), bytes.size()));
-  double t_s = clock_.now_s();  // stamp right after the transfer completed
+  const double t_s = sample_time(clock_.now_s());  // right after the transfer, or the edge
   if (e) {
     read_failed(t_s);
     out.status = SensorStatus::bus_error;
@@ -352,6 +355,19 @@ void Mpu6050::read(SensorBatch* out) {
   out->clear(r.status);
   if (r.status == SensorStatus::ok) out->push(r.sample);
   out->flags = r.flags;
+}
+
+void Mpu6050::read_after_edge(SensorBatch* out, double edge_t_s) {
+  edge_t_s_ = edge_t_s;
+  read(out);
+  edge_t_s_ = -1.0;
+}
+
+double Mpu6050::sample_time(double t_read_s) const {
+  const double half_period_s = 0.5 / sample_rate_hz();
+  const bool fresh =
+      edge_t_s_ >= 0.0 && t_read_s >= edge_t_s_ && t_read_s - edge_t_s_ < half_period_s;
+  return fresh ? edge_t_s_ : t_read_s;
 }
 
 SampleClockReport Mpu6050::sample_clock() const {
@@ -416,7 +432,8 @@ void Mpu6050::read_fifo(SensorBatch* out) {
   std::array<std::uint8_t, 2> count_bytes{};
   BusError e = count(bus_.read_block(addr(Register::INT_STATUS), &int_status, 1));
   if (!e) e = count(bus_.read_block(addr(Register::FIFO_COUNTH), count_bytes.data(), 2));
-  const double t_read = clock_.now_s();  // the samples counted are those made by now
+  // The samples counted are those made by now; the newest was made at the edge, if any.
+  const double t_read = sample_time(clock_.now_s());
   if (e) {
     read_failed(t_read);
     out->status = SensorStatus::bus_error;

@@ -59,6 +59,9 @@ struct Mpu6050Config {
   int sample_rate_div = 0;         // SMPLRT_DIV 0..255: rate = 1 kHz / (1 + div)
                                    // (8 kHz base when dlpf_hz = 260)
   bool fifo = true;                // drain the FIFO (every sample); false: poll one burst a read
+  bool data_ready_int = false;     // INT pin pulses at each sample (sensor.drdy_gpio set):
+                                   // INT_ENABLE DATA_RDY_EN, INT_PIN_CFG 0 (active high,
+                                   // push-pull, 50 us pulse)
   SampleClockParams sample_clock;  // nominal_period_s is set from the rate at init
   std::vector<std::uint8_t> whoami = {mpu6050::kWhoAmIDefault};  // accepted WHO_AM_I
   int fault_after = 5;                    // consecutive failed reads before sensor_fault
@@ -158,6 +161,9 @@ class Mpu6050 final : public ImuDriver {
   Mpu6050Reading read_chip();
   // The FIFO's whole samples (fifo = true), or one polled burst.
   void read(SensorBatch* out) override;
+  // The newest sample dated by the edge when the read follows it within half a sample
+  // period (else a newer sample may already be in: dated by the read, as read()).
+  void read_after_edge(SensorBatch* out, double edge_t_s) override;
   SampleClockReport sample_clock() const override;
 
   const Mpu6050Counters& counters() const { return counters_; }
@@ -191,6 +197,7 @@ class Mpu6050 final : public ImuDriver {
   bool step_not_running(SensorStatus* status);
   void read_failed(double now_s);
   void read_fifo(SensorBatch* out);
+  double sample_time(double t_read_s) const;  // the newest sample's time: the edge or the read
   bool reset_fifo(double now_s);
   void decode_fifo(const std::uint8_t* bytes, double t_s, ImuSample* out);
   void track_saturation(const RawSample& raw);
@@ -203,6 +210,7 @@ class Mpu6050 final : public ImuDriver {
   Clock& clock_;
   Mpu6050Config config_;
   std::array<Mpu6050ConfigEntry, 12> table_{};
+  double edge_t_s_ = -1.0;  // read_after_edge's edge for this read, s (< 0: none)
   std::size_t table_size_ = 0;
 
   State state_ = State::stopped;

@@ -63,6 +63,7 @@ inline constexpr SensorDriverEntry kDriverEntry = {
     [](const SensorDriverConfigs& d) {
       return static_cast<double>(d.get<Mpu6050Config>(mpu6050::kDriverEntry.name).gyro_range);
     },
+    false,  // a simulated chip drives no GPIO line
 };
 
 }  // namespace att::sim

@@ -129,6 +129,8 @@ class Mpu6050Sim final : public Bus {
   std::size_t fifo_size() const { return fifo_size_; }  // bytes in the FIFO now
   // The chip's true sample period now (nominal from the registers, oscillator error), s.
   double sample_period_s() const;
+  // Clock time of the chip's next sample (its data-ready edge), as of the last transfer, s.
+  double next_sample_s() const { return next_tick_s_; }
 
  private:
   double begin_transfer();

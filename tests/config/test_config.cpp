@@ -224,6 +224,7 @@ const KeyCheck kDefaultChecks[] = {
     ATT_SAME_IN("sensor.whoami", mpu, whoami),
     ATT_SAME_IN("sensor.fault_after", mpu, fault_after),
     ATT_SAME_IN("sensor.stuck_after", mpu, stuck_after),
+    ATT_SAME("sensor.drdy_gpio", sensor.drdy_gpio),
     ATT_SAME_IN("sensor.sim.scenario", sim_of, scenario),
     ATT_SAME_IN("sensor.sim.replay_file", sim_of, replay_file),
     ATT_SAME_IN("sensor.sim.roll_deg", sim_of, roll_deg),
@@ -388,6 +389,29 @@ TEST(Config, UnknownSensorDriverNamesTheKeyAndTheKnownDrivers) {
   const auto e = errors_of("[sensor]\ndriver = \"bmi088\"\n");
   ASSERT_EQ(e.size(), 1u);
   EXPECT_EQ(e[0], "test.toml:2: sensor.driver: \"bmi088\" is not one of \"mpu6050\", \"sim\"");
+}
+
+// sensor.drdy_gpio: "chip:line" as the gpiod tools write it; a simulated chip has no pin.
+TEST(Config, DataReadyGpioIsChipColonLine) {
+  const Config c = ok("[sensor]\ndrdy_gpio = \"gpiochip0:17\"\n");
+  EXPECT_EQ(c.sensor.data_ready_pin.chip, "gpiochip0");
+  EXPECT_EQ(c.sensor.data_ready_pin.offset, 17u);
+  EXPECT_EQ(sensor_setup(c).data_ready_pin.describe(), "gpiochip0:17");
+  EXPECT_EQ(ok("[sensor]\ndrdy_gpio = \"/dev/gpiochip4:0\"\n").sensor.data_ready_pin.chip,
+            "/dev/gpiochip4");
+  EXPECT_TRUE(ok("").sensor.data_ready_pin.empty());
+  EXPECT_TRUE(sensor_setup(ok("")).data_ready_pin.empty());
+  for (const char* bad : {"gpiochip0", "gpiochip0:", ":17", "gpiochip0:x", "gpiochip0:-1",
+                          "gpiochip0:17 ", "gpiochip0:1024"}) {
+    const auto e = errors_of(std::string("[sensor]\ndrdy_gpio = \"") + bad + "\"\n");
+    ASSERT_EQ(e.size(), 1u) << bad;
+    EXPECT_EQ(e[0].rfind("test.toml:2: sensor.drdy_gpio: ", 0), 0u) << e[0];
+  }
+  const auto e = errors_of("[sensor]\ndriver = \"sim\"\ndrdy_gpio = \"gpiochip0:17\"\n");
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0],
+            "test.toml:3: sensor.drdy_gpio: the \"sim\" driver has no data-ready pin; leave "
+            "drdy_gpio out");
 }
 
 TEST(Config, EachDriverGetsItsOwnKeys) {

@@ -421,3 +421,200 @@ TEST(RtLoop, AFifoThatStaysEmptyIsAnOutageAfterTwoLoopPeriods) {
   EXPECT_EQ(events[0].kind, io::SensorEvent::outage_began);
   EXPECT_NE(std::string(events[0].cause).find("no sample"), std::string::npos) << events[0].cause;
 }
+
+// The data-ready line (sensor.drdy_gpio) with injected edges: no kernel here has
+// gpio-sim or gpio-mockup. The truth is the fake chip's edge grid, in closed form.
+namespace {
+
+std::int64_t mono_now_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+void sleep_until_ns(std::int64_t t_ns) {
+  timespec ts{static_cast<time_t>(t_ns / 1'000'000'000), static_cast<long>(t_ns % 1'000'000'000)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+// A chip at a nominal 1 kHz: one sample per read, dated by the edge when there is one.
+// Records the edges it was read after (fixed storage: the loop must not allocate).
+class EdgeChip final : public ImuDriver {
+ public:
+  static constexpr std::size_t kMax = 8192;
+  bool init() override { return true; }
+  void read(SensorBatch* out) override {
+    note_thread();
+    timer_reads.fetch_add(1);
+    deliver(out, mono_now_s());
+  }
+  void read_after_edge(SensorBatch* out, double edge_t_s) override {
+    note_thread();
+    const std::size_t i = edge_reads.load();
+    if (i < kMax) edges_s[i] = edge_t_s;
+    edge_reads.store(i + 1);
+    deliver(out, edge_t_s);
+  }
+  std::string_view state_name() const override { return "running"; }
+  std::uint32_t flags() const override { return 0; }
+  void counters(SensorCounterTable*) const override {}
+  std::string_view last_error() const override { return {}; }
+  std::string describe() const override { return "edge chip"; }
+  double sample_rate_hz() const override { return 1000.0; }
+
+  std::array<double, kMax> edges_s{};
+  std::atomic<std::size_t> edge_reads{0};
+  std::atomic<std::uint64_t> timer_reads{0};
+
+ private:
+  static void note_thread() {
+    g_loop_thread.store(pthread_self(), std::memory_order_relaxed);
+    g_have_loop_thread.store(true, std::memory_order_relaxed);
+  }
+  static void deliver(SensorBatch* out, double t_s) {
+    out->clear(SensorStatus::ok);
+    ImuSample s;
+    s.t_s = t_s;
+    s.accel_g = Vec3(0.0, 0.0, 1.0);
+    s.temp_c = 25.0;
+    out->push(s);
+  }
+};
+
+// Edges every period_ns from t0_ns (the chip's real clock, off nominal). Calls whose
+// number is in [silent_from, silent_to) see no edge; call error_at fails with EIO.
+class FakeEdges final : public DataReadyEdges {
+ public:
+  static constexpr std::size_t kMax = 8192;
+  FakeEdges(std::int64_t t0_ns, std::int64_t period_ns) : t0_ns_(t0_ns), period_ns_(period_ns) {}
+  EdgeWait wait(std::int64_t not_before_ns, std::int64_t deadline_ns, std::int64_t* edge_ns,
+                int* err_no) override {
+    const std::size_t call = calls.load();
+    if (call < kMax) call_ns[call] = mono_now_ns();
+    calls.store(call + 1);
+    if (call == error_at) {
+      *err_no = EIO;
+      return EdgeWait::error;
+    }
+    if (call >= silent_from && call < silent_to) {
+      sleep_until_ns(deadline_ns);
+      return EdgeWait::timeout;
+    }
+    // The newest edge by now, if it is recent enough; else wait for the next one.
+    const std::int64_t k = (mono_now_ns() - t0_ns_) / period_ns_;
+    std::int64_t e = t0_ns_ + k * period_ns_;
+    if (e < not_before_ns) {
+      e += period_ns_;
+      if (e > deadline_ns) {
+        sleep_until_ns(deadline_ns);
+        return EdgeWait::timeout;
+      }
+      sleep_until_ns(e);
+    }
+    *edge_ns = e;
+    return EdgeWait::edge;
+  }
+  std::string describe() const override { return "fake:0"; }
+  // The edge's index on the grid (fractional part: how far off the grid it is).
+  double index_of(double t_s) const {
+    return (t_s * 1e9 - static_cast<double>(t0_ns_)) / static_cast<double>(period_ns_);
+  }
+
+  std::size_t silent_from = 0, silent_to = 0;
+  std::size_t error_at = static_cast<std::size_t>(-1);
+  std::array<std::int64_t, kMax> call_ns{};
+  std::atomic<std::size_t> calls{0};
+
+ private:
+  std::int64_t t0_ns_;
+  std::int64_t period_ns_;
+};
+
+struct EdgeRig {
+  // The chip 3 % slow: 1.03 ms between edges against a nominal 1 ms.
+  static constexpr std::int64_t kChipPeriodNs = 1'030'000;
+  EdgeChip chip;
+  FakeEdges edges{mono_now_ns(), kChipPeriodNs};
+  Pipeline pipeline{PipelineParams{}};
+  io::Handoff handoff;
+  std::unique_ptr<RtLoop> loop;
+  EdgeRig() {
+    LoopParams lp;
+    lp.rate_hz = 200.0;
+    lp.priority = 0;
+    loop = std::make_unique<RtLoop>(chip, pipeline, handoff, lp, &edges);
+  }
+  // Runs until the loop has read `edge_reads` times after an edge (60 s at most).
+  void run_until_edge_reads(std::size_t n) {
+    std::string err;
+    ASSERT_TRUE(loop->start(&err)) << err;
+    const double t0 = mono_now_s();
+    while (chip.edge_reads.load() < n && mono_now_s() < t0 + 60.0)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    loop->stop();
+    ASSERT_GE(chip.edge_reads.load(), n) << "too few edges in 60 s";
+  }
+};
+
+}  // namespace
+
+// GIVEN edges from a chip 3 % slow and a 200 Hz loop, THEN every read follows an edge,
+// is dated by it, and the reads are five chip periods apart (the sample nearest the loop
+// period: 5 x 1.03 ms), never four (a loop on its own timer, 5 ms, slips a chip period
+// every 7 ticks against this chip); a late wake-up only makes a gap longer.
+TEST(RtLoopDataReady, TicksFollowTheChipsEdgesFivePeriodsApart) {
+  g_loop_allocs = 0;
+  EdgeRig rig;
+  rig.run_until_edge_reads(300);
+  const LoopStats s = rig.loop->stats();
+  const std::size_t n = std::min(rig.chip.edge_reads.load(), EdgeChip::kMax);
+  EXPECT_EQ(s.drdy_edges, rig.chip.edge_reads.load());
+  EXPECT_EQ(s.drdy_timeouts, 0u);
+  EXPECT_EQ(s.drdy_fallbacks, 0u);
+  EXPECT_EQ(rig.chip.timer_reads.load(), 0u);
+  int five = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double k = rig.edges.index_of(rig.chip.edges_s[i]);
+    ASSERT_NEAR(k, std::round(k), 1e-3) << "read " << i << " is not dated by an edge";
+    if (i == 0) continue;
+    const double gap = std::round(k - rig.edges.index_of(rig.chip.edges_s[i - 1]));
+    ASSERT_GE(gap, 5.0) << "reads " << i - 1 << " and " << i;
+    if (gap == 5.0) ++five;
+  }
+  EXPECT_GT(five, static_cast<int>(n) / 2);
+  // The newest snapshot carries the newest edge's time.
+  const double last_edge = rig.chip.edges_s[n - 1];
+  EXPECT_DOUBLE_EQ(rig.handoff.latest.read().t_s, last_edge);
+  EXPECT_EQ(g_loop_allocs.load(), 0u);
+}
+
+// GIVEN three waits in a row with no edge, THEN each tick still reads (on the timer),
+// and the loop leaves the line alone for a second before it waits on edges again.
+TEST(RtLoopDataReady, ThreeMissedEdgesPutTheLoopOnTheTimerForASecond) {
+  EdgeRig rig;
+  rig.edges.silent_from = 10;
+  rig.edges.silent_to = 13;
+  rig.run_until_edge_reads(50);
+  const LoopStats s = rig.loop->stats();
+  EXPECT_EQ(s.drdy_timeouts, 3u);
+  EXPECT_EQ(s.drdy_fallbacks, 1u);
+  EXPECT_EQ(s.drdy_errors, 0u);
+  EXPECT_GE(rig.chip.timer_reads.load(), 3u + 100u);  // the three, then ~200 in the second
+  const double quiet_s = static_cast<double>(rig.edges.call_ns[13] - rig.edges.call_ns[12]) * 1e-9;
+  EXPECT_GE(quiet_s, 1.0 - 0.5e-3);  // the loop wakes half a chip period before its deadline
+  EXPECT_GE(s.drdy_edges, 50u - 10u);
+}
+
+// GIVEN a line that fails, THEN the loop goes to the timer at once, for a second.
+TEST(RtLoopDataReady, AFailingLineFallsBackToTheTimerAtOnce) {
+  EdgeRig rig;
+  rig.edges.error_at = 5;
+  rig.run_until_edge_reads(20);
+  const LoopStats s = rig.loop->stats();
+  EXPECT_EQ(s.drdy_errors, 1u);
+  EXPECT_EQ(s.drdy_fallbacks, 1u);
+  EXPECT_EQ(s.drdy_timeouts, 0u);
+  const double quiet_s = static_cast<double>(rig.edges.call_ns[6] - rig.edges.call_ns[5]) * 1e-9;
+  EXPECT_GE(quiet_s, 1.0 - 0.5e-3);  // the loop wakes half a chip period before its deadline
+}

@@ -246,5 +246,66 @@ TEST(Mpu6050SimFifo, FillsAtTheChipRateInRegisterOrderAndOverflowsAt1024) {
   EXPECT_EQ(st & mpu6050::FIFO_OFLOW, 0);  // cleared by the read
 }
 
+// The data-ready pin (sensor.drdy_gpio): INT_ENABLE DATA_RDY_EN (bit 0) and INT_PIN_CFG 0,
+// active high, push-pull, a 50 us pulse (register map, 4.15 and 4.16); off without it.
+TEST(Mpu6050DataReady, EnablesTheDataReadyInterruptOnlyWhenAsked) {
+  Mpu6050Config with = fifo_config();
+  with.data_ready_int = true;
+  Rig on(ramp_scenario(), with, sim_params());
+  ASSERT_TRUE(on.driver.init()) << on.driver.last_error();
+  EXPECT_EQ(on.chip.peek(addr(Register::INT_ENABLE)), 0x01);
+  EXPECT_EQ(on.chip.peek(addr(Register::INT_PIN_CFG)), 0x00);
+  FifoRig off;
+  EXPECT_EQ(off.chip.peek(addr(Register::INT_ENABLE)), 0x00);
+}
+
+// The chip's data-ready edges: its sample clock ticks, every kTruePeriod from the
+// simulator's next tick as of the last transfer. The newest at or before t_s:
+double newest_made_by(const Rig& rig, double t_s) {
+  const double next = rig.chip.next_sample_s();
+  return next + std::floor((t_s - next) / kTruePeriod) * kTruePeriod;
+}
+
+// GIVEN a read 0.1 ms after the edge of the newest sample, THEN that sample is dated by
+// the edge; GIVEN a read 0.7 periods after it (a newer sample may be in), by the read.
+// The first batch after the FIFO reset has no timeline to continue: exact times.
+TEST(Mpu6050DataReady, TheNewestSampleIsDatedByAFreshEdgeOnly) {
+  for (const double after : {1e-4, 0.7 * kTruePeriod}) {
+    FifoRig rig;
+    rig.clock.advance(0.005);
+    rig.driver.read(&rig.batch);  // resets the FIFO
+    const double edge = newest_made_by(rig, rig.clock.now_s() + 0.005);
+    rig.clock.set(edge + after);
+    rig.driver.read_after_edge(&rig.batch, edge);
+    ASSERT_EQ(rig.batch.status, SensorStatus::ok);
+    ASSERT_GT(rig.batch.size, 0u);
+    const ImuSample& newest = rig.batch.samples[rig.batch.size - 1];
+    EXPECT_DOUBLE_EQ(newest.t_s, after < 0.5 * kTruePeriod ? edge : edge + after) << after;
+    EXPECT_NEAR(made_at(newest), edge, 0.5e-3);  // it is the edge's sample (gyro ramp)
+  }
+}
+
+// GIVEN a 200 Hz loop that reads 0.1 ms after each edge, WHEN 5 s pass, THEN every sample
+// sits within 5 % of a period of when the chip made it (its gyro ramp gives that time
+// to 0.4 ms: the chip's tick nearest it is the exact time). Dated by the reads instead, they lag by
+// up to a period (half a period on average).
+TEST(Mpu6050DataReady, EdgesPutTheTimelineOnTheChipsSampleTimes) {
+  FifoRig rig;
+  std::vector<ImuSample> all;
+  for (int i = 1; i <= 1000; ++i) {
+    const double edge = newest_made_by(rig, kStart + 0.005 * i);
+    rig.clock.set(edge + 1e-4);
+    rig.driver.read_after_edge(&rig.batch, edge);
+    for (const ImuSample& s : rig.batch.view()) all.push_back(s);
+  }
+  ASSERT_GT(all.size(), 4000u);
+  double worst = 0.0;
+  for (std::size_t i = all.size() / 2; i < all.size(); ++i) {
+    const double made = newest_made_by(rig, made_at(all[i]) + 0.5 * kTruePeriod);
+    worst = std::max(worst, std::fabs(all[i].t_s - made));
+  }
+  EXPECT_LT(worst, 0.05 * kTruePeriod);
+}
+
 }  // namespace
 }  // namespace att::test

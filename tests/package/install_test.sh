@@ -68,6 +68,7 @@ pw=$(getent passwd attituded || true)
 check "user attituded (home /var/lib/attituded, shell nologin)" \
   "[ \"\$(cut -d: -f6,7 <<<\"\$pw\")\" = /var/lib/attituded:/usr/sbin/nologin ]"
 check "attituded is in group i2c" "id -nG attituded | tr ' ' '\n' | grep -qx i2c"
+check "attituded is in group gpio" "id -nG attituded | tr ' ' '\n' | grep -qx gpio"
 check "/var/lib/attituded is attituded:attituded 750" \
   "[ \"\$(stat -c '%U:%G %a' /var/lib/attituded)\" = 'attituded:attituded 750' ]"
 

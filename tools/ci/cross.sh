@@ -23,7 +23,7 @@ for a in "${arches[@]}"; do
   if ! dpkg --print-foreign-architectures | grep -qx "$a"; then
     [ "$(id -u)" -eq 0 ] && dpkg --add-architecture "$a" || sudo dpkg --add-architecture "$a"
   fi
-  pkgs+=("g++-$(triplet "$a")" "libi2c-dev:$a" "libsystemd-dev:$a" "libtomlplusplus-dev:$a"
+  pkgs+=("g++-$(triplet "$a")" "libi2c-dev:$a" "libgpiod-dev:$a" "libsystemd-dev:$a" "libtomlplusplus-dev:$a"
          "libgtest-dev:$a" "libgmock-dev:$a")
 done
 ci_install "${pkgs[@]}"

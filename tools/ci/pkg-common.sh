@@ -17,7 +17,7 @@ ci_install() {
 
 # Build-machine packages for a release build, its man pages and its package.
 ci_host_packages=(cmake g++ make pkg-config python3 libeigen3-dev libtomlplusplus-dev
-  nlohmann-json3-dev libi2c-dev libsystemd-dev libcli11-dev libgtest-dev libgmock-dev
+  nlohmann-json3-dev libi2c-dev libgpiod-dev libsystemd-dev libcli11-dev libgtest-dev libgmock-dev
   scdoc man-db dpkg-dev file systemd)
 
 # Configure a release build with warnings as errors and without benchmarks, installed

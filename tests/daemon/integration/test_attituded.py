@@ -1163,6 +1163,29 @@ class CheckConfig(unittest.TestCase):
         self.assertEqual(r.returncode, 0)
         self.assertIn("attituded", r.stdout)
 
+    def test_a_data_ready_line_that_cannot_work_stops_the_daemon_naming_the_key(self):
+        # The chip's adapter is absent (the daemon would soldier on for that), but a
+        # data-ready line that does not exist, or a chip sampling slower than the loop
+        # waits on, is a setup to fix: exit 1 with the key and the reason.
+        import tempfile
+        from attituded_harness import ATTITUDED
+        tmp = tempfile.mkdtemp()
+        base = ('[sensor]\ndriver = "mpu6050"\ndevice = "/dev/i2c-250"\n%s'
+                '[can]\nenabled = false\n[socket]\npath = "%s/s.sock"\n')
+        cases = [
+            ('drdy_gpio = "gpiochip250:17"\n',
+             'sensor.drdy_gpio: cannot open GPIO chip "gpiochip250"'),
+            ('drdy_gpio = "gpiochip250:17"\nsample_rate_div = 9\n',
+             'sensor.drdy_gpio: the chip samples at 100 Hz, slower than loop.rate_hz 200'),
+        ]
+        for i, (keys, expected) in enumerate(cases):
+            path = os.path.join(tmp, "drdy%d.toml" % i)
+            open(path, "w").write(base % (keys, tmp))
+            r = subprocess.run([ATTITUDED, "--config", path], capture_output=True, text=True,
+                               timeout=30)
+            self.assertEqual(r.returncode, 1, r.stderr)
+            self.assertIn(expected, r.stderr)
+
 
 if __name__ == "__main__":
     unittest.main(verbosity=2)
