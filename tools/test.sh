@@ -36,10 +36,11 @@ skipped_names=""
 
 stage_main() {
   bash tools/deps.sh test || return 1
-  # -g1 (line tables): backtraces keep file:line, and the build takes about a third less
-  # than with -g's full debug info.
-  cmake -S . -B build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo -DATT_WERROR=ON \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" >/dev/null || return 1
+  (. tools/ci/pkg-common.sh && ci_install "${ci_host_packages[@]}") || return 1
+  # One native tree for the tests and the package: the release's flags (Debian's
+  # hardening, -O2, prefix /usr), so the tests run the code that ships and the package
+  # and systemd stages build nothing more (tools/ci/pkg-common.sh).
+  (. tools/ci/pkg-common.sh && ci_configure "$ci_tree" hardened -DATT_BUILD_BENCH=ON) || return 1
   cmake --build build-test -j2 || return 1
   ctest --test-dir build-test --output-on-failure -j2 --timeout 600
 }

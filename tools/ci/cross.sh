@@ -4,7 +4,7 @@
 # target's multiarch libraries, run every CTest test of the foreign build under
 # qemu-user (tools/ci/foreign_ctest.py), compare its estimator with the build machine's
 # (tests/cross), and build its .deb. Usage: tools/ci/cross.sh [arm64|armhf|all]
-# (default arm64). Build dirs: build-pkg (native reference), build-<arch>.
+# (default arm64). Build dirs: build-test (native reference, the main stage's tree), build-<arch>.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 . tools/ci/pkg-common.sh
@@ -29,9 +29,9 @@ done
 ci_install "${pkgs[@]}"
 
 # The build machine's estimator, the reference for tests/cross.
-ci_configure build-pkg hardened
-cmake --build build-pkg -j2 --target print_attitude
-native=$PWD/build-pkg/tests/cross/print_attitude
+ci_configure "$ci_tree" hardened
+cmake --build "$ci_tree" -j2 --target print_attitude
+native=$PWD/$ci_tree/tests/cross/print_attitude
 
 # Tests left out under emulation, and why (printed in the verdict):
 # - attituded_Load, attituded_Basics, attituded_Faults assert real-time behaviour of the

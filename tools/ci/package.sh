@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# Build the amd64 Debian package with CPack (build-pkg), run lintian on it, and, as
+# Build the amd64 Debian package with CPack (the main stage's tree, build-test), run lintian on it, and, as
 # root, install it on this machine, check it and purge it (tests/package/install_test.sh).
 # Usage: tools/ci/package.sh    (cross packages: tools/ci/cross.sh)
 set -euo pipefail
@@ -9,14 +9,14 @@ cd "$(dirname "$0")/../.."
 start=$(date +%s)
 ci_install "${ci_host_packages[@]}" lintian
 
-ci_build_deb build-pkg
+ci_build_deb "$ci_tree"
 deb=$ci_deb
 echo "package.sh: built $deb"
 dpkg-deb -I "$deb" | sed -n '/Package:/,$p'
 
 # lintian: errors fail; every tag it prints is explained in docs/packaging.md.
-lintian --fail-on error --tag-display-limit 0 "$deb" | tee build-pkg/lintian.txt
-echo "package.sh: lintian: $(grep -c '^E:' build-pkg/lintian.txt || true) errors, $(grep -c '^W:' build-pkg/lintian.txt || true) warnings"
+lintian --fail-on error --tag-display-limit 0 "$deb" | tee $ci_tree/lintian.txt
+echo "package.sh: lintian: $(grep -c '^E:' $ci_tree/lintian.txt || true) errors, $(grep -c '^W:' $ci_tree/lintian.txt || true) warnings"
 
 bash tests/package/install_test.sh "$deb"
 echo "package.sh: all passed in $(( $(date +%s) - start )) s"

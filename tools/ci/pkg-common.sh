@@ -20,6 +20,10 @@ ci_host_packages=(cmake g++ make pkg-config python3 libeigen3-dev libtomlplusplu
   nlohmann-json3-dev libi2c-dev libgpiod-dev libsystemd-dev libcli11-dev libgtest-dev libgmock-dev
   scdoc man-db dpkg-dev file systemd)
 
+# The native tree: the main stage builds and tests it, the package and systemd stages
+# package it (built again only for what a stage run alone lacks).
+ci_tree=build-test
+
 # Configure a release build with warnings as errors and without benchmarks, installed
 # under /usr (the package's layout). "hardened" adds Debian's hardening flags
 # (dpkg-buildflags, hardening=+all: what lintian checks on the amd64 package).
