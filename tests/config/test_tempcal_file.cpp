@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -89,11 +90,12 @@ TEST(TempcalFile, AtomicWriteReplacesWholeAndLeavesNoTemporary) {
   std::stringstream s;
   s << in.rdbuf();
   EXPECT_EQ(s.str(), "new content\n");
-  EXPECT_EQ(std::system((std::string("test $(ls -A ") + dir + " | wc -l) -eq 1").c_str()), 0);
+  const auto entries = std::distance(std::filesystem::directory_iterator(dir), {});
+  EXPECT_EQ(entries, 1) << "the target alone, no temporary left";
   // A directory that does not exist: clear error, nothing created.
   EXPECT_FALSE(write_file_atomic(std::string(dir) + "/no/such/dir/x.toml", "x", &err));
   EXPECT_NE(err.find("temporary file"), std::string::npos) << err;
-  std::system((std::string("rm -rf ") + dir).c_str());
+  std::filesystem::remove_all(dir);
 }
 
 // The configured tempcal is refused when b(T) leaves the configured gyro full scale or
@@ -130,5 +132,5 @@ TEST(TempcalFile, ConfiguredTempcalBeyondTheGyroFullScaleIsRefused) {
   EXPECT_NE(err.find("gyro.z"), std::string::npos) << err;
   EXPECT_NE(err.find("not finite"), std::string::npos) << err;
   EXPECT_NE(err.find("T = 16.00 degC"), std::string::npos) << err;
-  std::system((std::string("rm -rf ") + dir).c_str());
+  std::filesystem::remove_all(dir);
 }
