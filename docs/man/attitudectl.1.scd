@@ -16,7 +16,7 @@ attitudectl - control attituded, and run its pipeline offline
 
 *attitudectl* *fit* *--input* _CSV_ *--output* _TOML_ [*--order* _N_] [*--bin* _C_] [*--min-span* _C_] [*--two-point* _T1_ _T2_] [*--plot* _PNG_] [*--force*]
 
-*attitudectl* [*--socket* _PATH_] *accel-calibrate* *--output* _TOML_ [*--dwell* _S_] [*--max-duration* _S_] [*--rate* _HZ_] [*--gyro-std* _DPS_] [*--accel-std* _G_] [*--reload*]
+*attitudectl* [*--socket* _PATH_] *accel-calibrate* *--output* _TOML_ [*--dwell* _S_] [*--tilted* _N_] [*--max-duration* _S_] [*--rate* _HZ_] [*--gyro-std* _DPS_] [*--accel-std* _G_] [*--reload*]
 
 *attitudectl* *accel-fit* *--input* _CSV_ *--output* _TOML_ [*--gyro-std* _DPS_] [*--accel-std* _G_]
 
@@ -247,11 +247,17 @@ within *--accel-std*; consecutive still windows whose mean stays within 0.02 g f
 pose, whose first and last windows are left out. A pose within 20° of a chip axis is
 that face. One updating line shows MOTION or how long the board has been still on which
 face, and the faces still missing; a face not yet collected is taken after *--dwell*
-seconds still. With all six faces (or at *--max-duration*, or Ctrl-C) it fits per chip
-axis offset and scale by least squares (Gauss-Newton) on |(a − offset) / scale| = 1 g
-over the pose means, prints the faces, the offsets (mg), the scales and the residual,
-and writes the *[accel]* section of the calibration file atomically, keeping its
-*[gyro.\*]* tables (*attituded.toml*(5) gives the formula). A face missing, a result
+seconds still. With *--tilted* _N_ it then also collects _N_ distinct still poses off
+every face (the board on an edge or a corner; a pose within 20° of one already taken
+is the same rest again). With all of them (or at *--max-duration*, or Ctrl-C) it fits
+per chip axis offset and scale by least squares (Gauss-Newton) on |(a − offset) /
+scale| = 1 g over the pose means. With ten poses or more it then fits the full model
+(M symmetric, nine unknowns: the cross-axis terms) on |M·(a − offset)| = 1 g, and keeps it when the poses determine it and some cross term exceeds three of
+its standard errors; poses on the six faces alone never determine it, tilted ones do.
+It prints the faces, the offsets (mg), the scales or the matrix, which model it kept
+(with the per-axis residual beside the full one) and the residual, and writes the
+*[accel]* section of the calibration file atomically (*scale*, or *matrix*), keeping
+its *[gyro.\*]* tables (*attituded.toml*(5) gives the formula). A face missing, a result
 outside the plausible ranges, or an existing output that is not a valid calibration
 file: an error, nothing written.
 
@@ -260,6 +266,11 @@ file: an error, nothing written.
 
 *--dwell* _S_
 	Seconds still on a missing face to collect it, 2.5 to 3600. Default: 3.
+
+*--tilted* _N_
+	Also collect _N_ distinct tilted poses, 0 to 64 (8, the cube's corners, is a good
+	choice). With 4 or more, six faces and the tilted poses make the ten the
+	cross-axis fit needs. Default: 0.
 
 *--max-duration* _S_
 	Stop after _S_ seconds even with faces missing. Default: 600.

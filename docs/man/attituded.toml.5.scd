@@ -120,11 +120,20 @@ The simulator, used when *sensor.driver* = "sim".
 *face_move_s* = 2.0
 	"faces": time of each turn between faces, s.
 
+*face_corners* = 0
+	"faces": after the six faces, this many tilted rests (0 to 8: roll ±45° and ±135°,
+	pitch ±35°), poses off every face for the cross-axis fit of *attitudectl
+	accel-calibrate --tilted*.
+
 *accel_offset_g* = [0.0, 0.0, 0.0]
 	Accelerometer zero-g offset per chip axis, g (±0.5) ...
 
 *accel_scale* = [1.0, 1.0, 1.0]
-	... and sensitivity (0.5 to 1.5): the chip reads scale·a + offset.
+	... and sensitivity (0.5 to 1.5) ...
+
+*accel_cross* = [0.0, 0.0, 0.0]
+	... and cross-axis sensitivity xy, xz, yz (±0.1): the chip reads S·a + offset with
+	S = diag(scale) and these off the diagonal, symmetric.
 
 *replay_file* = ""
 	Raw CSV (t_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps,temp_c) for "replay"; required

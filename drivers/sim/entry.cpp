@@ -85,9 +85,11 @@ SimConfig parse_config(TomlSection& sensor) {
   s.get_double("temp_end_c", -40, 125, &c.temp.end_c);
   s.get_double("face_dwell_s", 0.1, 1e6, &c.face_dwell_s);
   s.get_double("face_move_s", 0.0, 1e6, &c.face_move_s);
+  get_int_as(s, "face_corners", 0, 8, &c.face_corners);
   s.get_bool("seed_bias", &c.seed_bias);
   read_vec3(s, "accel_offset_g", -0.5, 0.5, &c.accel_offset_g);
   read_vec3(s, "accel_scale", 0.5, 1.5, &c.accel_scale);
+  read_vec3(s, "accel_cross", -0.1, 0.1, &c.accel_cross);
   s.get_double("gyro_noise_dps_rthz", 0, 10, &c.gyro_noise_dps_rthz);
   s.get_double("accel_noise_g_rthz", 0, 1, &c.accel_noise_g_rthz);
   get_int_as(s, "seed", 0, INT64_MAX, &c.seed);
@@ -103,7 +105,7 @@ bool make_scenario(const SimConfig& c, const SensorSetup& setup, Scenario* sc, s
   if (c.scenario == "tilt")
     sc->motion = tilt_sine(c.tilt_amplitude_deg, c.tilt_period_s);
   else if (c.scenario == "faces")
-    sc->motion = six_faces(c.face_dwell_s, c.face_move_s);
+    sc->motion = six_faces(c.face_dwell_s, c.face_move_s, c.face_corners);
   else
     sc->motion = static_attitude(c.roll_deg, c.pitch_deg);
   sc->mounting = setup.mounting;
@@ -113,6 +115,7 @@ bool make_scenario(const SimConfig& c, const SensorSetup& setup, Scenario* sc, s
   sc->accel_noise_g_rthz = c.accel_noise_g_rthz;
   sc->accel_offset_g = c.accel_offset_g;
   sc->accel_scale = c.accel_scale;
+  sc->accel_cross = c.accel_cross;
   sc->seed = c.seed;
   if (c.scenario == "replay") {
     std::vector<ImuSample> samples;

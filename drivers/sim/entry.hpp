@@ -32,9 +32,11 @@ struct SimConfig {
   TempProfile temp;                    // linear ramp, degC and degC/s
   double face_dwell_s = 5.0;           // "faces": rest on each face, s
   double face_move_s = 2.0;            // "faces": turn between faces, s
+  int face_corners = 0;                // "faces": then this many tilted rests (0..8)
   bool seed_bias = true;               // gyro bias on X/Y from the seed's lines
   Vec3 accel_offset_g = Vec3::Zero();  // chip accel reads scale * a + offset, g
   Vec3 accel_scale = Vec3::Ones();
+  Vec3 accel_cross = Vec3::Zero();  // symmetric cross-axis sensitivity xy, xz, yz
   double gyro_noise_dps_rthz = Scenario{}.gyro_noise_dps_rthz;  // deg/s/sqrt(Hz)
   double accel_noise_g_rthz = Scenario{}.accel_noise_g_rthz;    // g/sqrt(Hz)
   std::uint64_t seed = 1;                                       // noise RNG seed

@@ -43,11 +43,15 @@ MotionFn tilt_sine(double amplitude_deg, double period_s) {
   };
 }
 
-MotionFn six_faces(double dwell_s, double move_s) {
-  const std::array<Eigen::Quaterniond, 6> poses = {
+MotionFn six_faces(double dwell_s, double move_s, int corners) {
+  std::vector<Eigen::Quaterniond> poses = {
       quat_from_euler_deg(0, 0, 0),   quat_from_euler_deg(90, 0, 0),
       quat_from_euler_deg(180, 0, 0), quat_from_euler_deg(-90, 0, 0),
       quat_from_euler_deg(0, 90, 0),  quat_from_euler_deg(0, -90, 0)};
+  constexpr double kCorners[8][2] = {{45, 35},  {-135, 35},  {-45, 35},  {135, 35},
+                                     {45, -35}, {-135, -35}, {-45, -35}, {135, -35}};
+  for (int k = 0; k < corners && k < 8; ++k)
+    poses.push_back(quat_from_euler_deg(kCorners[k][0], kCorners[k][1], 0));
   return [poses, dwell_s, move_s](double t_s) {
     MotionState m;
     const double step_s = dwell_s + move_s;
@@ -122,7 +126,12 @@ ImuSample ideal_chip_sample(const Scenario& scenario, double t_s) {
   s.t_s = t_s;
   s.temp_c = scenario.temp.at(t_s);
   s.accel_g = r_body_chip.transpose() * f_body;
-  s.accel_g = scenario.accel_scale.cwiseProduct(s.accel_g) + scenario.accel_offset_g;
+  Eigen::Matrix3d sens = scenario.accel_scale.asDiagonal();
+  const Vec3& x = scenario.accel_cross;
+  sens(0, 1) = sens(1, 0) = x[0];
+  sens(0, 2) = sens(2, 0) = x[1];
+  sens(1, 2) = sens(2, 1) = x[2];
+  s.accel_g = sens * s.accel_g + scenario.accel_offset_g;
   s.gyro_dps = r_body_chip.transpose() * m.rate_body_dps;
   for (int i = 0; i < 3; ++i) {
     s.gyro_dps[i] += scenario.gyro_bias[static_cast<std::size_t>(i)].at_dps(s.temp_c);

@@ -46,7 +46,9 @@ MotionFn tilt_sine(double amplitude_deg, double period_s);
 // pitch 90, pitch -90, yaw 0), turning between consecutive ones in move_s at a constant
 // body rate; it stays at the last one. With any mounting that is a rotation by multiples
 // of 90 deg, every chip axis points up once and down once.
-MotionFn six_faces(double dwell_s, double move_s);
+// Then `corners` (0..8) tilted rests, roll +-45 / +-135 deg and pitch +-35 deg: poses
+// off every face, for a cross-axis accelerometer fit.
+MotionFn six_faces(double dwell_s, double move_s, int corners = 0);
 
 // Linear ramp from start_c at rate_c_per_s (degC/s) until end_c, then held.
 struct TempProfile {
@@ -81,9 +83,11 @@ struct Scenario {
   std::array<BiasLine, 3> gyro_bias = seed_bias_lines();  // chip axes
   double gyro_noise_dps_rthz = 0.005;                     // white noise density, deg/s/sqrt(Hz)
   double accel_noise_g_rthz = 0.0004;                     // g/sqrt(Hz)
-  // Accelerometer errors on the chip axes: reads scale * a + offset (g).
+  // Accelerometer errors on the chip axes: reads S a + offset (g), S = diag(scale) with
+  // accel_cross (xy, xz, yz) off the diagonal, symmetric (cross-axis sensitivity).
   Vec3 accel_offset_g = Vec3::Zero();
   Vec3 accel_scale = Vec3::Ones();
+  Vec3 accel_cross = Vec3::Zero();
   // The noise densities above go through the chip's low-pass (Mpu6050Sim::add_noise).
   std::uint64_t seed = 1;  // noise RNG seed
   // When set, replaces motion, temperature, bias and noise (replay of a recording).

@@ -215,12 +215,39 @@ class Offline(unittest.TestCase):
 
 SIM_OFFSET = (-0.04, -0.03, 0.06)
 SIM_SCALE = (1.03, 0.98, 1.015)
+SIM_CROSS = (0.015, -0.01, 0.02)  # xy, xz, yz: within the MPU-6050's +-2 % cross-axis
+SIM_CORNERS = 4                   # tilted rests after the faces: roll 45, -135, -45, 135, pitch 35
 SIM_FACES = """scenario = "faces"
 face_dwell_s = 6.0
 face_move_s = 1.5
+face_corners = %d
 seed_bias = false
 accel_offset_g = [%g, %g, %g]
-accel_scale = [%g, %g, %g]""" % (SIM_OFFSET + SIM_SCALE)
+accel_scale = [%g, %g, %g]
+accel_cross = [%g, %g, %g]""" % ((SIM_CORNERS,) + SIM_OFFSET + SIM_SCALE + SIM_CROSS)
+
+
+def sim_sensitivity():
+    """S of the simulated chip (reads S a + offset), rows."""
+    (sx, sy, sz), (xy, xz, yz) = SIM_SCALE, SIM_CROSS
+    return [[sx, xy, xz], [xy, sy, yz], [xz, yz, sz]]
+
+
+def inverse3(m):
+    """3x3 inverse by cofactors."""
+    (a, b, c), (d, e, f), (g, h, i) = m
+    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    cof = [[e * i - f * h, c * h - b * i, b * f - c * e],
+           [f * g - d * i, a * i - c * g, c * d - a * f],
+           [d * h - e * g, b * g - a * h, a * e - b * d]]
+    return [[x / det for x in row] for row in cof]
+
+
+def chip_up_at(roll_deg, pitch_deg):
+    """Unit specific force on the chip axes at rest (FRD body, mounting roll180)."""
+    r, p = math.radians(roll_deg), math.radians(pitch_deg)
+    f_body = (math.sin(p), -math.sin(r) * math.cos(p), -math.cos(r) * math.cos(p))
+    return (f_body[0], -f_body[1], -f_body[2])
 
 
 def mean_norm(client, cls, n=200):
@@ -240,8 +267,9 @@ class Daemon(unittest.TestCase):
         # Six faces of 6 s dwell and 1.5 s turns: 45 s. A RAW gap of more than one 0.25 s
         # window restarts a still stretch (accel_fit.cpp); the 6 s dwell leaves room for
         # that: in one CI-like run the loop missed ~340 periods in 60 s (204 gaps).
+        # Then four tilted rests (30 s more): with them the fit takes the cross-axis terms.
         r = ctl("--socket", d.sock, "accel-calibrate", "--output", cal, "--dwell", 2.5,
-                "--max-duration", 80, "--reload", timeout=110)
+                "--tilted", SIM_CORNERS, "--max-duration", 110, "--reload", timeout=140)
         s1 = d.stats()
         bad, why = d.witness.unexplained(s0, s1, d.overrun_events())
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr + "\nloop overruns +%d, socket dropped +%d; "
@@ -249,7 +277,8 @@ class Daemon(unittest.TestCase):
                                                  s1["socket"]["dropped_messages"] - s0["socket"]["dropped_messages"],
                                                  bad, why))
         self.assertIn("Rest the board on each of its six faces", r.stderr)
-        self.assertIn("all six faces collected", r.stderr)
+        self.assertIn("all six faces and the tilted poses collected", r.stderr)
+        self.assertIn("model: offset and symmetric 3x3", r.stdout, r.stderr[-3000:])
         self.assertIn("MOTION", r.stderr)  # the turns between faces were seen and left out
         self.assertIn("reloaded", r.stderr)
         # The sim's noise: 0.4 mg/sqrt(Hz) through the 44 Hz low-pass, RAW samples 5 ms
@@ -258,22 +287,34 @@ class Daemon(unittest.TestCase):
         # offset and scale from two faces; 5 sigma.
         mean_sigma = math.hypot(harness.sim_mean_sigma(0.0004, harness.SIM_ACCEL_BW_HZ, 0.005, 2 * 350),
                                 (1 / 16384) / math.sqrt(12 * 2 * 350))
-        bound = 5 * mean_sigma
+        # Ten poses for nine unknowns: each estimate rests on about two pose means, and
+        # the cross terms on the four corners, whose norms move by 2/3 of a term; twice the
+        # two-face bound.
+        bound = 2 * 5 * mean_sigma
         acc = load(cal)["accel"]
+        self.assertNotIn("scale", acc)
+        expected = inverse3(sim_sensitivity())  # M = S^-1, symmetric as S is
         for i in range(3):
             self.assertAlmostEqual(acc["offset"][i], SIM_OFFSET[i], delta=bound)
-            self.assertAlmostEqual(acc["scale"][i], SIM_SCALE[i], delta=bound)
+            for k in range(3):
+                self.assertAlmostEqual(acc["matrix"][i][k], expected[i][k], delta=bound,
+                                       msg="matrix[%d][%d]" % (i, k))
         st = d.stats()["tempcal"]
         self.assertTrue(st["loaded"])
         self.assertFalse(st["gyro"])
         self.assertEqual(st["accel"]["offset_g"], acc["offset"])
-        self.assertEqual(st["accel"]["scale"], acc["scale"])
-        # At rest on the last face (pitch -90: chip x down) the raw chip x reads
-        # 1.03 * -1 - 0.04 = -1.07 g, the calibrated accel 1 g within the bound
-        # (2 x for the 200-sample mean).
+        self.assertEqual(st["accel"]["matrix"], acc["matrix"])
+        # At rest on the last corner (roll 135, pitch 35) the raw chip accel is S u + offset,
+        # off 1 g by more than 0.02 g; calibrated, 1 g within the bound (2 x for the
+        # 200-sample mean).
+        u = chip_up_at(135, 35)
+        s = sim_sensitivity()
+        raw_expected = math.sqrt(sum((sum(s[i][k] * u[k] for k in range(3)) + SIM_OFFSET[i]) ** 2
+                                     for i in range(3)))
+        self.assertGreater(abs(raw_expected - 1.0), 0.02)
         c = d.client()
         raw = mean_norm(c, "RAW")
-        self.assertGreater(abs(raw - 1.0), 0.02)
+        self.assertAlmostEqual(raw, raw_expected, delta=0.002)
         self.assertAlmostEqual(mean_norm(c, "ATTITUDE"), 1.0, delta=2 * bound + 0.001)
 
         # A bad [accel] is refused by reload, naming file, key and value; the old one stays.

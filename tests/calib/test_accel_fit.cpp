@@ -34,7 +34,30 @@ constexpr double kBound = 5.0 * kSigma_g / std::sqrt(2.0 * 400.0);
 struct Truth {
   Vec3 offset_g{0.045, -0.032, 0.071};
   Vec3 scale{1.021, 0.984, 1.012};
+  att::Mat3 cross = att::Mat3::Zero();  // symmetric cross-axis sensitivity, raw g per true g
+  // raw = S a + offset, S = diag(scale) + cross.
+  att::Mat3 sensitivity() const { return att::Mat3(scale.asDiagonal()) + cross; }
 };
+
+// The MPU-6050's cross-axis sensitivity is +-2 % (datasheet, 6.2): terms of that size.
+Truth cross_truth() {
+  Truth t;
+  t.cross << 0.0, 0.015, -0.010, 0.015, 0.0, 0.020, -0.010, 0.020, 0.0;
+  return t;
+}
+
+// The six faces and the eight cube diagonals: the classic fourteen poses.
+std::vector<Vec3> fourteen_ups() {
+  std::vector<Vec3> ups;
+  for (std::size_t f = 0; f < 6; ++f) {
+    Vec3 v = Vec3::Zero();
+    v[static_cast<Eigen::Index>(f / 2)] = f % 2 ? -1.0 : 1.0;
+    ups.push_back(v);
+  }
+  for (int k = 0; k < 8; ++k)
+    ups.push_back(Vec3(k & 1 ? -1.0 : 1.0, k & 2 ? -1.0 : 1.0, k & 4 ? -1.0 : 1.0).normalized());
+  return ups;
+}
 
 // Gravity direction (what a still accel reads, unit) per face, tilted by tilt_deg.
 Vec3 face_up(std::size_t face, double tilt_deg) {
@@ -44,10 +67,10 @@ Vec3 face_up(std::size_t face, double tilt_deg) {
   return Eigen::AngleAxisd(tilt_deg * std::numbers::pi / 180.0, axis) * v;
 }
 
-// Rests dwell_s on each face in order, turning move_s between them (slerp of the
-// gravity direction, gyro = the turn rate).
-std::vector<ImuSample> recording(const std::vector<std::size_t>& faces, const Truth& truth,
-                                 double dwell_s = 3.0, double move_s = 1.0, unsigned seed = 1) {
+// Rests dwell_s at each gravity direction in order, turning move_s between them (slerp
+// of the direction, gyro = the turn rate).
+std::vector<ImuSample> recording_at(const std::vector<Vec3>& ups, const Truth& truth,
+                                    double dwell_s = 3.0, double move_s = 1.0, unsigned seed = 1) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, kSigma_g), gnoise(0.0, 0.07);
   std::vector<ImuSample> out;
@@ -57,16 +80,16 @@ std::vector<ImuSample> recording(const std::vector<std::size_t>& faces, const Tr
     s.t_s = t;
     s.temp_c = 25.0;
     s.accel_g =
-        truth.scale.cwiseProduct(up) + truth.offset_g + Vec3(noise(rng), noise(rng), noise(rng));
+        truth.sensitivity() * up + truth.offset_g + Vec3(noise(rng), noise(rng), noise(rng));
     s.gyro_dps = rate_dps + Vec3(gnoise(rng), gnoise(rng), gnoise(rng));
     out.push_back(s);
     t += 1.0 / kRate_hz;
   };
-  for (std::size_t k = 0; k < faces.size(); ++k) {
-    const Vec3 up = face_up(faces[k], 3.0 + static_cast<double>(k));
+  for (std::size_t k = 0; k < ups.size(); ++k) {
+    const Vec3 up = ups[k];
     for (int i = 0; i < static_cast<int>(dwell_s * kRate_hz); ++i) emit(up, Vec3::Zero());
-    if (k + 1 == faces.size()) break;
-    const Vec3 next = face_up(faces[k + 1], 4.0 + static_cast<double>(k));
+    if (k + 1 == ups.size()) break;
+    const Vec3 next = ups[k + 1];
     const Eigen::Quaterniond turn = Eigen::Quaterniond::FromTwoVectors(up, next);
     const Eigen::AngleAxisd aa(turn);
     const Vec3 rate = aa.axis() * (aa.angle() * 180.0 / std::numbers::pi / move_s);
@@ -77,6 +100,15 @@ std::vector<ImuSample> recording(const std::vector<std::size_t>& faces, const Tr
     }
   }
   return out;
+}
+
+// Rests on each face in order, tilted 3, 4, 5 ... degrees off its axis.
+std::vector<ImuSample> recording(const std::vector<std::size_t>& faces, const Truth& truth,
+                                 double dwell_s = 3.0, double move_s = 1.0, unsigned seed = 1) {
+  std::vector<Vec3> ups;
+  for (std::size_t k = 0; k < faces.size(); ++k)
+    ups.push_back(face_up(faces[k], 3.0 + static_cast<double>(k)));
+  return recording_at(ups, truth, dwell_s, move_s, seed);
 }
 
 std::vector<att::calib::Pose> poses_of(const std::vector<ImuSample>& rec) {
@@ -109,6 +141,57 @@ TEST(AccelFit, SixFacesRecoverOffsetAndScaleWithinTheNoiseBound) {
   EXPECT_LT(fit->residual_rms_g, 1e-9);
   EXPECT_NEAR(fit->noise_g, kSigma_g, 0.25 * kSigma_g);
   for (std::size_t f = 0; f < 6; ++f) EXPECT_EQ(fit->faces[f], 1u);
+  // Poses on the faces alone cannot determine cross-axis terms.
+  EXPECT_FALSE(fit->cross_axis);
+  EXPECT_FALSE(fit->cal.matrix);
+}
+
+// GIVEN exact pose means of a unit with cross-axis terms at the fourteen poses, THEN the
+// full model recovers offset and M = S^-1 (symmetric, as S is) to rounding, and the
+// per-axis model it replaces could not meet the poses.
+TEST(AccelFit, CrossAxisTermsAreRecoveredExactlyFromTheFourteenPoses) {
+  const Truth truth = cross_truth();
+  std::vector<att::calib::Pose> poses;
+  const std::vector<Vec3> ups = fourteen_ups();
+  for (std::size_t k = 0; k < ups.size(); ++k) {
+    const Vec3& up = ups[k];
+    att::calib::Pose p;
+    p.n = 100;
+    if (k < att::calib::kFaces) p.face = k;  // the first six are the faces, in face order
+    p.mean_g = truth.sensitivity() * up + truth.offset_g;
+    poses.push_back(p);
+  }
+  std::string err;
+  const auto fit = fit_accel(poses, &err);
+  ASSERT_TRUE(fit) << err;
+  ASSERT_TRUE(fit->cross_axis);
+  ASSERT_TRUE(fit->cal.matrix);
+  const att::Mat3 expected = truth.sensitivity().inverse();
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_NEAR(fit->cal.offset_g[r], truth.offset_g[r], 1e-9);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR((*fit->cal.matrix)(r, c), expected(r, c), 1e-9);
+  }
+  EXPECT_LT(fit->residual_rms_g, 1e-9);
+  EXPECT_GT(fit->axis_residual_rms_g, 1e-3);  // cross terms of 1-2 % leave mg per axis
+}
+
+// GIVEN a noisy recording of the fourteen poses, THEN fresh readings in other directions
+// calibrate to the true specific force within 1.5 mg (the pose means' noise is 0.2 mg);
+// the per-axis model alone is off by the cross terms, 10-20 mg.
+TEST(AccelFit, CrossAxisFitCalibratesOtherDirectionsWithinTheNoise) {
+  const Truth truth = cross_truth();
+  const auto poses = poses_of(recording_at(fourteen_ups(), truth));
+  ASSERT_EQ(poses.size(), 14u);
+  std::string err;
+  const auto fit = fit_accel(poses, &err);
+  ASSERT_TRUE(fit) << err;
+  EXPECT_TRUE(fit->cross_axis);
+  EXPECT_LT(fit->residual_rms_g, 1e-3);
+  for (const Vec3& dir : {Vec3(1, 2, 3), Vec3(-2, 1, 0.5), Vec3(0.3, -1, 2), Vec3(-1, -1, -3)}) {
+    const Vec3 up = dir.normalized();
+    const Vec3 raw = truth.sensitivity() * up + truth.offset_g;
+    EXPECT_LT((att::apply_accel_cal(fit->cal, raw) - up).norm(), 1.5e-3) << dir.transpose();
+  }
 }
 
 TEST(AccelFit, ExtraTiltedPosesAreUsedAndTheResidualStaysAtTheNoise) {
@@ -127,6 +210,8 @@ TEST(AccelFit, ExtraTiltedPosesAreUsedAndTheResidualStaysAtTheNoise) {
   }
   EXPECT_GT(fit->residual_rms_g, 1e-6);
   EXPECT_LT(fit->residual_rms_g, 1e-3);
+  // No cross terms in the truth: none is significant, the per-axis model stands.
+  EXPECT_FALSE(fit->cross_axis);
 }
 
 TEST(AccelFit, CalibratedPosesReadOneG) {

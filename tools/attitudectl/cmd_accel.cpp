@@ -1,14 +1,19 @@
 // SPDX-License-Identifier: MIT
 // attitudectl accel-fit / accel-calibrate: the accelerometer's per-axis offset and scale
-// from still poses on all six faces, offline from a recording or guided against the
-// daemon's RAW stream, written into the [accel] section of the calibration file.
+// from still poses on all six faces (with tilted poses too, the cross-axis terms when
+// significant), offline from a recording or guided against the daemon's RAW stream,
+// written into the [accel] section of the calibration file.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <iostream>
+#include <numbers>
+#include <vector>
 
 #include "calib/accel_fit.hpp"
 #include "commands.hpp"
@@ -27,9 +32,10 @@ std::string accel_comment(const calib::AccelFitResult& fit, const std::string& s
   if (gmtime_r(&now, &tm)) std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &tm);
   char buf[512];
   std::snprintf(buf, sizeof buf,
-                "attituded calibration file\n[accel]: attitudectl six-face fit, %s\nfrom %s: %zu "
-                "still poses, %zu samples; residual of |a| - 1 g rms %.3f mg",
-                when, source.c_str(), fit.poses, fit.samples, fit.residual_rms_g * 1e3);
+                "attituded calibration file\n[accel]: attitudectl six-face fit (%s), %s\nfrom %s: "
+                "%zu still poses, %zu samples; residual of |a| - 1 g rms %.3f mg",
+                fit.cross_axis ? "offset and symmetric 3x3" : "per-axis offset and scale", when,
+                source.c_str(), fit.poses, fit.samples, fit.residual_rms_g * 1e3);
   return buf;
 }
 
@@ -57,6 +63,27 @@ int write_accel_fit(const std::vector<calib::Pose>& poses, const std::string& ou
   }
   std::cerr << "wrote " << output << (cal->any() ? " (its [gyro.*] tables kept)" : "") << "\n";
   return 0;
+}
+
+// Tilted poses (off every face) count once per attitude: a pose within this angle of one
+// already counted is the same rest again.
+constexpr double kDistinctTiltDeg = 20.0;
+
+bool is_new_tilt(const std::vector<Vec3>& seen, const Vec3& mean_g) {
+  for (const Vec3& s : seen)
+    if (std::acos(std::clamp(s.normalized().dot(mean_g.normalized()), -1.0, 1.0)) * 180.0 /
+            std::numbers::pi <
+        kDistinctTiltDeg)
+      return false;
+  return true;
+}
+
+// The distinct tilted poses among the detector's poses.
+std::vector<Vec3> distinct_tilts(const calib::StillPoseDetector& still) {
+  std::vector<Vec3> seen;
+  for (const calib::Pose& p : still.poses())
+    if (!p.face && is_new_tilt(seen, p.mean_g)) seen.push_back(p.mean_g);
+  return seen;
 }
 
 std::string pose_line(const calib::Pose& p) {
@@ -112,6 +139,10 @@ int run_accel_calibrate(const ClientOptions& c, const AccelCalibrateOptions& o) 
             << o.dwell_s
             << " s each (a face is the chip axis that points up). Motion is left out. Ctrl-C "
                "stops and fits what was collected.\n";
+  if (o.tilted > 0)
+    std::cerr << "Then rest it still in " << o.tilted
+              << " tilted poses (on an edge or a corner, each different) for the cross-axis "
+                 "terms.\n";
   const bool tty = isatty(STDERR_FILENO) == 1;
   const double t0 = monotonic_s();
   double last_print = -1e9;
@@ -133,11 +164,22 @@ int run_accel_calibrate(const ClientOptions& c, const AccelCalibrateOptions& o) 
     for (; poses_seen < still.poses().size(); ++poses_seen)
       std::cerr << (tty ? "\r\033[K" : "") << "got " << pose_line(still.poses()[poses_seen])
                 << "\n";
-    const std::string missing = calib::missing_faces(still.face_counts());
-    if (missing.empty()) {
-      why = "all six faces collected";
+    // A new tilted pose (off every face) held for dwell_s is taken too, when asked for.
+    const std::vector<Vec3> tilts = distinct_tilts(still);
+    const auto mean = still.current_mean_g();
+    if (!face && mean && still.current_still_s() >= o.dwell_s &&
+        static_cast<int>(tilts.size()) < o.tilted && is_new_tilt(tilts, *mean))
+      still.close_pose();
+    std::string missing = calib::missing_faces(still.face_counts());
+    const int tilted_missing = o.tilted - static_cast<int>(distinct_tilts(still).size());
+    if (missing.empty() && tilted_missing <= 0) {
+      why =
+          o.tilted > 0 ? "all six faces and the tilted poses collected" : "all six faces collected";
       break;
     }
+    if (tilted_missing > 0)
+      missing += (missing.empty() ? "missing: " : ", ") + std::to_string(tilted_missing) +
+                 " tilted pose(s)";
     // A line every 0.25 s on a terminal; in a log every 2 s and at each start or end of
     // motion.
     if (elapsed - last_print >= (tty ? 0.25 : 2.0) || still.in_motion() != printed_motion) {

@@ -85,6 +85,7 @@ struct AccelCalibrateOptions {
   std::string output;
   calib::StillParams still;
   double dwell_s = 3.0;           // still time that collects a missing face, s
+  int tilted = 0;                 // still poses off the faces to collect too (cross-axis fit)
   double max_duration_s = 600.0;  // stop here even with faces missing, s
   double rate_hz = 0.0;           // RAW rate (0 = every sample)
   bool reload = false;

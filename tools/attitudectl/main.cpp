@@ -154,6 +154,11 @@ int main(int argc, char** argv) {
   acal->add_option("--dwell", accel_cal.dwell_s, "seconds still on a face to collect it")
       ->capture_default_str()
       ->check(CLI::Range(2.5, 3600.0));
+  acal->add_option("--tilted", accel_cal.tilted,
+                   "also collect N still poses off the faces (board on an edge or corner): "
+                   "with 4 or more (8: the cube corners) the fit tries the cross-axis terms")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 64));
   acal->add_option("--max-duration", accel_cal.max_duration_s,
                    "stop after S seconds even with faces missing")
       ->capture_default_str()

@@ -118,6 +118,11 @@ std::optional<std::size_t> StillPoseDetector::current_face() const {
   return face_of(stretch_sum_.mean());
 }
 
+std::optional<Vec3> StillPoseDetector::current_mean_g() const {
+  if (stretch_.empty()) return std::nullopt;
+  return stretch_sum_.mean();
+}
+
 double StillPoseDetector::current_still_s() const {
   return stretch_.empty() ? 0.0 : stretch_sum_.t1 - stretch_sum_.t0;
 }
@@ -128,6 +133,72 @@ std::string missing_faces(const std::array<std::size_t, kFaces>& counts) {
     if (counts[f] == 0) m += (m.empty() ? "missing: " : ", ") + std::string(face_name(f));
   return m;
 }
+
+namespace {
+
+// The full model on the pose means from the per-axis start (b, diag(1 / scale)):
+// x = (b, M00, M11, M22, M01, M02, M12). Sets r->cal.matrix and r->cross_axis when it is
+// determined and significant (see fit_accel).
+void try_cross_axis(const std::vector<Pose>& poses, AccelFitResult* r) {
+  constexpr int kUnknowns = 9;
+  const auto n = static_cast<Eigen::Index>(poses.size());
+  if (n < kUnknowns + 1) return;  // one spare equation at least, for the residual's variance
+  Eigen::Matrix<double, kUnknowns, 1> x;
+  const Vec3 inv = r->cal.scale.cwiseInverse();
+  x << r->cal.offset_g, inv, 0.0, 0.0, 0.0;
+  const auto matrix_of = [](const Eigen::Matrix<double, kUnknowns, 1>& v) {
+    Mat3 m;
+    m << v(3), v(6), v(7), v(6), v(4), v(8), v(7), v(8), v(5);
+    return m;
+  };
+  Eigen::MatrixXd jac(n, kUnknowns);
+  Eigen::VectorXd res(n);
+  const auto evaluate = [&] {
+    const Mat3 m = matrix_of(x);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const Vec3 d = poses[static_cast<std::size_t>(k)].mean_g - x.head<3>();
+      const Vec3 a = m * d;
+      const double norm = a.norm();
+      res(k) = norm - 1.0;
+      const Vec3 u = a / norm;  // d|a|/da
+      jac.block<1, 3>(k, 0) = -(m.transpose() * u).transpose();
+      for (int i = 0; i < 3; ++i) jac(k, 3 + i) = u[i] * d[i];
+      jac(k, 6) = u[0] * d[1] + u[1] * d[0];
+      jac(k, 7) = u[0] * d[2] + u[2] * d[0];
+      jac(k, 8) = u[1] * d[2] + u[2] * d[1];
+    }
+  };
+  bool converged = false;
+  for (int it = 0; it < 50 && !converged; ++it) {
+    evaluate();
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(jac, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    const auto& sv = svd.singularValues();
+    if (!(sv(kUnknowns - 1) > 1e-3 * sv(0))) return;  // not determined by these poses
+    const Eigen::Matrix<double, kUnknowns, 1> step = svd.solve(-res);
+    x += step;
+    if (!x.allFinite()) return;
+    converged = step.norm() < 1e-12;
+  }
+  if (!converged) return;
+  evaluate();
+  // Standard errors: the residual's variance times diag((J^T J)^-1).
+  const double dof = static_cast<double>(n - kUnknowns);
+  const double var = res.squaredNorm() / dof;
+  const Eigen::Matrix<double, kUnknowns, kUnknowns> cov = (jac.transpose() * jac).inverse() * var;
+  bool significant = false;
+  for (int i = 6; i < kUnknowns; ++i) significant |= std::fabs(x(i)) > 3.0 * std::sqrt(cov(i, i));
+  if (!significant) return;
+  AccelCal full = r->cal;
+  full.offset_g = x.head<3>();
+  full.matrix = matrix_of(x);
+  if (find_implausible_accel_cal(full)) return;  // the per-axis fit stands
+  r->cal = full;
+  r->cross_axis = true;
+  r->residual_rms_g = std::sqrt(res.squaredNorm() / static_cast<double>(n));
+  r->residual_max_g = res.cwiseAbs().maxCoeff();
+}
+
+}  // namespace
 
 std::optional<AccelFitResult> fit_accel(const std::vector<Pose>& poses, std::string* error) {
   const auto fail = [&](const std::string& m) -> std::optional<AccelFitResult> {
@@ -187,6 +258,8 @@ std::optional<AccelFitResult> fit_accel(const std::vector<Pose>& poses, std::str
                   v->key.c_str(), v->index, v->value, v->rule.c_str());
     return fail(buf);
   }
+  r.axis_residual_rms_g = r.residual_rms_g;
+  try_cross_axis(poses, &r);
   return r;
 }
 
@@ -202,8 +275,24 @@ std::string accel_fit_report(const AccelFitResult& fit) {
   std::snprintf(buf, sizeof buf, "offset  x %+8.2f mg  y %+8.2f mg  z %+8.2f mg\n", b.x() * 1e3,
                 b.y() * 1e3, b.z() * 1e3);
   o += buf;
-  std::snprintf(buf, sizeof buf, "scale   x %9.5f    y %9.5f    z %9.5f\n", s.x(), s.y(), s.z());
-  o += buf;
+  if (fit.cross_axis) {
+    const Mat3& m = *fit.cal.matrix;
+    for (int r = 0; r < 3; ++r) {
+      std::snprintf(buf, sizeof buf, "%s %9.5f %9.5f %9.5f\n", r ? "       " : "matrix ", m(r, 0),
+                    m(r, 1), m(r, 2));
+      o += buf;
+    }
+    std::snprintf(buf, sizeof buf,
+                  "model: offset and symmetric 3x3 (cross-axis terms significant); the per-axis "
+                  "model leaves rms %.3f mg\n",
+                  fit.axis_residual_rms_g * 1e3);
+    o += buf;
+  } else {
+    std::snprintf(buf, sizeof buf, "scale   x %9.5f    y %9.5f    z %9.5f\n", s.x(), s.y(), s.z());
+    o += buf;
+    o += "model: per-axis offset and scale (the poses show no significant cross-axis term; "
+         "tilted poses besides the six faces let the fit try a full 3x3)\n";
+  }
   std::snprintf(buf, sizeof buf,
                 "residual of |a| - 1 g over the poses: rms %.3f mg, max %.3f mg (%d Gauss-Newton "
                 "steps); sample noise up to %.2f mg\n",

@@ -59,6 +59,7 @@ class StillPoseDetector {
   // The open still stretch (the board rests now): its face and duration, s.
   std::optional<std::size_t> current_face() const;
   double current_still_s() const;
+  std::optional<Vec3> current_mean_g() const;  // the open still stretch's mean, g
 
  private:
   struct Sums {
@@ -90,9 +91,14 @@ struct AccelFitResult {
   std::size_t poses = 0;                    // poses used
   std::size_t samples = 0;                  // samples in them
   double residual_rms_g = 0.0;              // RMS over the poses of |a| - 1 after the fit, g
-  double residual_max_g = 0.0;              // largest | |a| - 1 | over the poses, g
-  double noise_g = 0.0;                     // largest per-axis sample std in a pose, g
-  int iterations = 0;                       // Gauss-Newton steps
+  // The model: per-axis offset and scale, or offset and a symmetric 3x3 (cal.matrix: the
+  // cross-axis terms) when the poses determine it and some cross term is significant.
+  bool cross_axis = false;
+  double axis_residual_rms_g = 0.0;  // the per-axis model's RMS residual, g (cross_axis: for
+                                     // comparison; else = residual_rms_g)
+  double residual_max_g = 0.0;       // largest | |a| - 1 | over the poses, g
+  double noise_g = 0.0;              // largest per-axis sample std in a pose, g
+  int iterations = 0;                // Gauss-Newton steps
 };
 
 // Least squares of offset and scale per chip axis on |(m - offset) / scale| = 1 g over
@@ -100,6 +106,13 @@ struct AccelFitResult {
 // by Gauss-Newton from offset 0, scale 1. Needs every face at least once (each axis once
 // up and once down); fails naming the missing faces, on no convergence, or when the
 // result is implausible (find_implausible_accel_cal).
+//
+// Then, with nine poses or more, the full model |M (m - offset)| = 1 g with M symmetric
+// (nine unknowns; a rotation of M changes no norm, so the symmetric one is the unique
+// answer) from the per-axis result. It replaces the per-axis fit when the poses
+// determine it (poses on the faces alone do not: the cross terms enter their norms only
+// at second order) and some cross term exceeds three of its standard errors (from the
+// residual and (J^T J)^-1); else the per-axis fit stands.
 std::optional<AccelFitResult> fit_accel(const std::vector<Pose>& poses, std::string* error);
 
 // What is still missing, "" when every face has a pose: "missing: -x up, +z up".
