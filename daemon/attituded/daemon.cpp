@@ -161,11 +161,12 @@ struct OutageLog {
 
 // Tempcal state as loaded: what the daemon compensates with.
 struct TempcalState {
-  std::string file;               // resolved path, "" = none configured
-  bool loaded = false;            // the file is in use (gyro tables, [accel], or both)
-  bool gyro = false;              // it has gyro drift tables
-  std::optional<AccelCal> accel;  // its [accel] section
-  std::string error;              // why the configured file is not in use
+  std::string file;                // resolved path, "" = none configured
+  bool loaded = false;             // the file is in use (gyro tables, [accel], [level])
+  bool gyro = false;               // it has gyro drift tables
+  std::optional<AccelCal> accel;   // its [accel] section
+  std::optional<LevelTrim> level;  // its [level] section
+  std::string error;               // why the configured file is not in use
 };
 
 // STATS tempcal.accel: the accel calibration in use, null when none.
@@ -180,6 +181,12 @@ json accel_cal_json(const std::optional<AccelCal>& c) {
   else
     j["scale"] = vec(c->scale);
   return j;
+}
+
+// STATS tempcal.level: the level trim in use, null when none.
+json level_trim_json(const std::optional<LevelTrim>& t) {
+  if (!t) return nullptr;
+  return {{"roll_deg", t->roll_deg}, {"pitch_deg", t->pitch_deg}};
 }
 
 struct Daemon {
@@ -209,6 +216,7 @@ struct Daemon {
     state->loaded = load_configured_tempcal(c, &cal, &state->error) && !cal.empty();
     state->gyro = cal.any();
     state->accel = cal.accel;
+    state->level = cal.level;
     const bool invalid = !c.tempcal.file.empty() && !state->error.empty();
     return pipeline_params(c, cal, invalid);
   }
@@ -326,9 +334,11 @@ bool Daemon::setup(std::string* error) {
     log::write(log::warning,
                "no tempcal file configured: gyro drift is not compensated (flag no_tempcal)");
   else
-    log::write(log::info, "tempcal: %s (%s%s%s)", tempcal.file.c_str(),
+    log::write(log::info, "tempcal: %s (%s%s%s%s%s)", tempcal.file.c_str(),
                tempcal.gyro ? "gyro drift" : "", tempcal.gyro && tempcal.accel ? ", " : "",
-               tempcal.accel ? "accel offset and scale" : "");
+               tempcal.accel ? "accel offset and scale" : "",
+               (tempcal.gyro || tempcal.accel) && tempcal.level ? ", " : "",
+               tempcal.level ? "level trim" : "");
   pipeline = std::make_unique<Pipeline>(params);
 
   sensor = make_sensor_driver(cfg.sensor.driver, sensor_setup(cfg), error);
@@ -415,6 +425,7 @@ bool Daemon::setup(std::string* error) {
                      {"loaded", tempcal.loaded},
                      {"gyro", tempcal.gyro},
                      {"accel", accel_cal_json(tempcal.accel)},
+                     {"level", level_trim_json(tempcal.level)},
                      {"error", tempcal.error}};
        }},
   };

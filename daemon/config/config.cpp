@@ -276,7 +276,8 @@ SensorSetup sensor_setup(const Config& cfg) {
 
 PipelineParams pipeline_params(const Config& cfg, const Tempcal& tempcal, bool tempcal_invalid) {
   PipelineParams p;
-  p.mounting = cfg.sensor.mounting;
+  // The level trim ([level] of the calibration file) after the mounting.
+  p.mounting = tempcal.level ? cfg.sensor.mounting.trimmed(*tempcal.level) : cfg.sensor.mounting;
   p.accel_sign = cfg.sensor.accel_sign;
   p.gyro_sign = cfg.sensor.gyro_sign;
   p.tempcal = tempcal;

@@ -125,19 +125,39 @@ void read_accel(TomlSection s, const toml::node* where, std::optional<AccelCal>*
   *out = c;
 }
 
+// [level]: roll_deg and pitch_deg, both required, within +-kLevelTrimMax_deg.
+void read_level(TomlSection s, const toml::node* where, std::optional<LevelTrim>* out) {
+  LevelTrim t;
+  const bool has_roll =
+      s.get_double("roll_deg", -kLevelTrimMax_deg, kLevelTrimMax_deg, &t.roll_deg);
+  const bool has_pitch =
+      s.get_double("pitch_deg", -kLevelTrimMax_deg, kLevelTrimMax_deg, &t.pitch_deg);
+  s.finish();
+  if (!s.node("roll_deg"))
+    return s.error(where, "roll_deg", "missing (the level trim's roll, deg)");
+  if (!s.node("pitch_deg"))
+    return s.error(where, "pitch_deg", "missing (the level trim's pitch, deg)");
+  if (has_roll && has_pitch) *out = t;
+}
+
 // Shortest text that reads back to the same double (10 digits could overflow
 // 1.7976931348623157e308 to inf, found by tests/fuzz/fuzz_tempcal), always as a TOML
 // float: the shortest form of 1.7976931348623157e20 is the 21-digit
 // "179769313486231568384", which TOML reads as an integer beyond 64 bits (also found by
 // the fuzzer), so a form with neither '.' nor an exponent gets ".0".
+void format_number(std::ostream& o, double v) {
+  char num[40];
+  const auto r = std::to_chars(num, num + sizeof num - 2, v);
+  std::string_view text(num, static_cast<std::size_t>(r.ptr - num));
+  o << text;
+  if (text.find_first_of(".e") == std::string_view::npos) o << ".0";
+}
+
 void format_numbers(std::ostream& o, const double* v, std::size_t n) {
   o << "[";
   for (std::size_t j = 0; j < n; ++j) {
-    char num[40];
-    const auto r = std::to_chars(num, num + sizeof num - 2, v[j]);
-    std::string_view text(num, static_cast<std::size_t>(r.ptr - num));
-    o << (j ? ", " : "") << text;
-    if (text.find_first_of(".e") == std::string_view::npos) o << ".0";
+    o << (j ? ", " : "");
+    format_number(o, v[j]);
   }
   o << "]";
 }
@@ -165,11 +185,13 @@ std::optional<Tempcal> parse_tempcal(std::string_view text, const std::string& s
   for (std::size_t i = 0; i < 3; ++i) read_axis(gyro.sub(kAxes[i]), &cal.gyro[i]);
   gyro.finish();
   if (const toml::node* accel = root.get("accel")) read_accel(top.sub("accel"), accel, &cal.accel);
+  if (const toml::node* level = root.get("level")) read_level(top.sub("level"), level, &cal.level);
   top.finish();
   // A file with nothing in it compensates nothing: an error, not a silent "no tempcal".
   if (errs.messages().empty() && cal.empty())
     errs.add(nullptr, "gyro",
-             "no [gyro.x], [gyro.y], [gyro.z] or [accel] table: nothing to compensate with");
+             "no [gyro.x], [gyro.y], [gyro.z], [accel] or [level] table: nothing to compensate "
+             "with");
   if (!errs.messages().empty()) {
     if (error) {
       error->clear();
@@ -251,6 +273,14 @@ std::string format_tempcal(const Tempcal& cal, const std::string& comment) {
       format_numbers(o, c.scale.data(), 3);
       o << "   # raw g per true g\n";
     }
+  }
+  if (cal.level) {
+    o << "\n[level]   # the vehicle's level trim after the mounting, deg: v = Ry(pitch) Rx(roll) "
+         "v_mounted\nroll_deg = ";
+    format_number(o, cal.level->roll_deg);
+    o << "\npitch_deg = ";
+    format_number(o, cal.level->pitch_deg);
+    o << "\n";
   }
   return o.str();
 }

@@ -20,6 +20,8 @@ attitudectl - control attituded, and run its pipeline offline
 
 *attitudectl* *accel-fit* *--input* _CSV_ *--output* _TOML_ [*--gyro-std* _DPS_] [*--accel-std* _G_]
 
+*attitudectl* [*--socket* _PATH_] *level* *--output* _TOML_ [*--duration* _S_] [*--gyro-std* _DPS_] [*--accel-std* _G_] [*--reload*]
+
 *attitudectl* *replay* *--input* _CSV_ *--output* _CSV_ [*--config* _FILE_] [*--plot* _PNG_]
 
 # DESCRIPTION
@@ -31,7 +33,7 @@ compensation and accelerometer calibration, mounting, filter) on a recording.
 # OPTIONS
 
 *--socket* works before and after the name of a subcommand that talks to the daemon
-(*get*, *stats*, *reload*, *config*, *watch*, *raw*, *record*, *calibrate*, *accel-calibrate*), and
+(*get*, *stats*, *reload*, *config*, *watch*, *raw*, *record*, *calibrate*, *accel-calibrate*, *level*), and
 *--json* with those that print the daemon's answers (*get*, *stats*, *reload*, *config*, *watch*, *raw*):
 *attitudectl --json get* and *attitudectl get --json* are the same. An empty _PATH_ is
 refused. A name that is no subcommand is refused with "unknown subcommand '_NAME_'"
@@ -310,6 +312,38 @@ input is refused (exit 2).
 
 *--gyro-std* _DPS_, *--accel-std* _G_
 	As under *accel-calibrate*.
+
+*-h*, *--help*
+	The subcommand's help.
+
+## level
+
+The level trim of the installation. Stand the vehicle level (a spirit level on its
+frame) and still; *level* averages the daemon's body-frame accel (every ATTITUDE sample
+for *--duration* seconds), takes it back through the trim the daemon runs with (STATS
+tempcal.level), and writes the tilt that remains, roll = atan2(−f_y, −f_z) and pitch =
+atan2(f_x, hypot(f_y, f_z)), as the *[level]* section of the calibration file
+(atomically; its other tables kept). It prints the trim and what the daemon showed
+before. Refused, nothing written: motion (a rate or accel standard deviation per axis
+beyond *--gyro-std* or *--accel-std*), a stale or faulty sensor, or a tilt beyond ±20°
+(that is a mounting: *sensor.rotation*). Running it again with the trim in place gives
+the same trim.
+
+*-o*, *--output* _TOML_
+	The calibration file. Required.
+
+*--duration* _S_
+	Seconds to average, 1 to 600. Default: 5.
+
+*--gyro-std* _DPS_, *--accel-std* _G_
+	Still: the largest rate (°/s, default 0.5) and accel (g, default 0.01) standard
+	deviation per axis over the run.
+
+*--reload*
+	Then ask the daemon to load the file, as *calibrate --reload* does.
+
+*-s*, *--socket* _PATH_
+	As under OPTIONS.
 
 *-h*, *--help*
 	The subcommand's help.

@@ -305,6 +305,10 @@ t_max = 71.0
 [accel]                            # chip frame, g
 offset = [0.031, -0.042, 0.012]    # zero-g offset per axis, g
 scale = [1.003, 0.998, 1.012]      # sensitivity per axis, raw g per true g
+
+[level]                            # the installation's level trim, deg
+roll_deg = 1.25
+pitch_deg = -0.4
 ```
 
 The accelerometer is corrected on the chip axes, before *accel_sign* and the mounting:
@@ -317,6 +321,14 @@ matrix diagonal outside [1/1.2, 1/0.8] or an off-diagonal term beyond ±0.1, bot
 and *matrix*, or a missing *offset*. *attitudectl accel-fit* and *accel-calibrate* write
 the *[accel]* section, keeping the file's *[gyro.\*]* tables; *fit* and *calibrate* keep
 its *[accel]*.
+
+*[level]* is the trim of the installation, applied after the mounting rotation and
+before the filter: v_vehicle = Ry(pitch_deg)·Rx(roll_deg)·R_mount·v_chip, so a
+vehicle standing level reads roll 0 and pitch 0 although the board sits slightly
+tilted on it (as ArduPilot's level calibration). Both keys are required, finite and
+within ±20° (a larger tilt is a mounting: *sensor.rotation*). *attitudectl level*
+measures and writes it, keeping the other tables; the other fits keep it. A reload
+applies it.
 
 # OUTPUTS
 

@@ -18,4 +18,10 @@ foreach(module calib_cli ctl_edges accel_cli)
       SKIP_RETURN_CODE 77 LABELS calib TIMEOUT 300)
   endforeach()
 endforeach()
-set_tests_properties(calib_cli_Daemon ctl_edges_Daemon accel_cli_Daemon PROPERTIES LABELS "calib;integration")
+add_test(NAME accel_cli_Level
+  COMMAND ${Python3_EXECUTABLE} ${ATT_PY_HARNESS_DIR}/ctest_unittest.py test_accel_cli.Level
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(accel_cli_Level PROPERTIES
+  ENVIRONMENT "ATTITUDED=$<TARGET_FILE:attituded>;ATTITUDECTL=$<TARGET_FILE:attitudectl>;PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=${ATT_PY_HARNESS_DIR}:${CMAKE_CURRENT_SOURCE_DIR}"
+  SKIP_RETURN_CODE 77 TIMEOUT 300)
+set_tests_properties(calib_cli_Daemon ctl_edges_Daemon accel_cli_Daemon accel_cli_Level PROPERTIES LABELS "calib;integration")

@@ -18,6 +18,7 @@ import shutil
 import statistics
 import subprocess
 import tempfile
+import time
 import tomllib
 import unittest
 
@@ -330,6 +331,77 @@ class Daemon(unittest.TestCase):
         r = ctl("--socket", "/nonexistent/attituded.sock", "accel-calibrate", "--output",
                 os.path.join(tempfile.gettempdir(), "never.toml"))
         self.assertEqual(r.returncode, 3, r.stderr)
+
+
+def mean_attitude(client, n=100):
+    """Mean body accel and filter roll, pitch of n ATTITUDE lines at 50 Hz."""
+    client.send({"cmd": "watch", "rate_hz": 50})
+    ms = [client.next_of("ATTITUDE") for _ in range(n)]
+    client.send({"cmd": "watch", "enable": False})
+    acc = [statistics.mean(m["accel"][i] for m in ms) for i in range(3)]
+    return acc, statistics.mean(m["roll"] for m in ms), statistics.mean(m["pitch"] for m in ms)
+
+
+class Level(unittest.TestCase):
+    """attitudectl level on the simulator: the body rests at roll 2.5, pitch -1.5 deg (the
+    sensor sits that much off the level vehicle); the trim is that tilt, closed form."""
+    ROLL, PITCH = 2.5, -1.5
+
+    def daemon(self, sim):
+        d = harness.Daemon(sim=sim, tempcal='file = "cal.toml"')
+        self.addCleanup(shutil.rmtree, d.dir, True)
+        self.addCleanup(d.stop)
+        return d, os.path.join(d.dir, "cal.toml")
+
+    def test_level_measures_the_tilt_and_the_daemon_then_reads_level(self):
+        d, cal = self.daemon('scenario = "rest"\nroll_deg = %g\npitch_deg = %g' % (self.ROLL, self.PITCH))
+        r = ctl("--socket", d.sock, "level", "--output", cal, "--duration", 3, "--reload", timeout=60)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertIn("reloaded", r.stderr)
+        # 3 s of every 200 Hz sample: the sim's accel noise through its 44 Hz low-pass
+        # averages to sigma (g, i.e. rad of tilt); 5 sigma.
+        trim_sigma = harness.sim_mean_sigma(0.0004, harness.SIM_ACCEL_BW_HZ, 0.005, 600)
+        bound_deg = math.degrees(5 * trim_sigma)
+        lv = load(cal)["level"]
+        self.assertAlmostEqual(lv["roll_deg"], self.ROLL, delta=bound_deg)
+        self.assertAlmostEqual(lv["pitch_deg"], self.PITCH, delta=bound_deg)
+        self.assertEqual(d.stats()["tempcal"]["level"], {"roll_deg": lv["roll_deg"], "pitch_deg": lv["pitch_deg"]})
+        # The trim applies from the reload on: the body accel reads (0, 0, -1) g, off by the
+        # trim's error and this mean's noise (100 samples 20 ms apart), 5 sigma; the filter,
+        # after 5 of its 1.75 s time constants, level (0.6 % of the 2.9 deg is left).
+        time.sleep(9)
+        c = d.client()
+        acc, roll, pitch = mean_attitude(c)
+        c.close()
+        acc_bound = 5 * math.hypot(trim_sigma,
+                                   harness.sim_mean_sigma(0.0004, harness.SIM_ACCEL_BW_HZ, 0.02, 100))
+        self.assertLess(abs(acc[0]), acc_bound, acc)
+        self.assertLess(abs(acc[1]), acc_bound, acc)
+        self.assertAlmostEqual(acc[2], -1.0, delta=0.001)
+        self.assertLess(abs(roll), 0.02 + math.degrees(acc_bound))
+        self.assertLess(abs(pitch), 0.02 + math.degrees(acc_bound))
+        # Again, with the trim in place: the measurement is taken back through it, so
+        # the same trim comes out (not a second trim on top of the first).
+        r = ctl("--socket", d.sock, "level", "--output", cal, "--duration", 3, timeout=60)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        again = load(cal)["level"]
+        self.assertAlmostEqual(again["roll_deg"], self.ROLL, delta=bound_deg)
+        self.assertAlmostEqual(again["pitch_deg"], self.PITCH, delta=bound_deg)
+
+    def test_motion_and_a_mounting_sized_tilt_write_nothing(self):
+        d, cal = self.daemon('scenario = "tilt"\ntilt_amplitude_deg = 10\ntilt_period_s = 4')
+        with open(cal, "w") as f:
+            f.write("[level]\nroll_deg = 1.0\npitch_deg = 1.0\n")
+        before = slurp(cal)
+        r = ctl("--socket", d.sock, "level", "--output", cal, "--duration", 2, timeout=60)
+        self.assertEqual(r.returncode, 1, r.stdout + r.stderr)
+        self.assertIn("the vehicle moved", r.stderr)
+        self.assertEqual(slurp(cal), before)
+        d2, cal2 = self.daemon('scenario = "rest"\nroll_deg = 30')
+        r = ctl("--socket", d2.sock, "level", "--output", cal2, "--duration", 2, timeout=60)
+        self.assertEqual(r.returncode, 1, r.stdout + r.stderr)
+        self.assertIn("a mounting, not a trim: set sensor.rotation", r.stderr)
+        self.assertFalse(os.path.exists(cal2))
 
 
 if __name__ == "__main__":

@@ -109,3 +109,36 @@ TEST(AccelCalFile, MalformedSectionsAreRefused) {
   e = refusal("[accel]\noffset = [0, 0, 0]\nmatrix = [[1,0,0],[0,1],[0,0,1]]\n");
   EXPECT_NE(e.find("accel.matrix: expected a 3x3 array"), std::string::npos) << e;
 }
+
+// [level]: the installation's trim, both angles required, within +-20 deg; a file with
+// only [level] is valid; the round trip keeps the numbers bit for bit.
+TEST(LevelTrimFile, LevelOnlyFileAndRoundTrip) {
+  std::string err;
+  auto cal = parse_tempcal("[level]\nroll_deg = 1.25\npitch_deg = -0.5\n", "cal.toml", &err);
+  ASSERT_TRUE(cal) << err;
+  ASSERT_TRUE(cal->level);
+  EXPECT_EQ(cal->level->roll_deg, 1.25);
+  EXPECT_EQ(cal->level->pitch_deg, -0.5);
+  EXPECT_FALSE(cal->any());
+  EXPECT_FALSE(cal->accel);
+  cal->level->roll_deg = 0.1 + 0.2;  // not a short decimal
+  cal->accel = AccelCal{};
+  const auto back = parse_tempcal(format_tempcal(*cal, "t"), "back.toml", &err);
+  ASSERT_TRUE(back && back->level) << err;
+  EXPECT_EQ(back->level->roll_deg, cal->level->roll_deg);
+  EXPECT_EQ(back->level->pitch_deg, -0.5);
+  EXPECT_TRUE(back->accel);
+}
+
+TEST(LevelTrimFile, RefusalsNameFileLineAndKey) {
+  std::string e = refusal("[level]\nroll_deg = 1.0\n");
+  EXPECT_NE(e.find("level.pitch_deg: missing"), std::string::npos) << e;
+  e = refusal("[level]\npitch_deg = 1.0\n");
+  EXPECT_NE(e.find("level.roll_deg: missing"), std::string::npos) << e;
+  e = refusal("[level]\nroll_deg = 25.0\npitch_deg = 0.0\n");
+  EXPECT_NE(e.find("cal.toml:2: level.roll_deg: "), std::string::npos) << e;
+  e = refusal("[level]\nroll_deg = 0.0\npitch_deg = nan\n");
+  EXPECT_NE(e.find("cal.toml:3: level.pitch_deg: "), std::string::npos) << e;
+  e = refusal("[level]\nroll_deg = 0.0\npitch_deg = 0.0\nyaw_deg = 1.0\n");
+  EXPECT_NE(e.find("level.yaw_deg: unknown key"), std::string::npos) << e;
+}

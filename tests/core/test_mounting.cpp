@@ -83,3 +83,25 @@ TEST(Mounting, MatrixMustBeAProperRotation) {
   ASSERT_TRUE(m);
   EXPECT_TRUE(m->apply(Vec3::UnitX()).isApprox(Vec3(c, s, 0)));
 }
+
+// The level trim, closed form: a body tilted roll r, pitch p (C_nb = Ry(p) Rx(r)) reads
+// the specific force f = (sin p, -sin r cos p, -cos r cos p) at rest; the trim from it
+// is (r, p), and its matrix levels f to (0, 0, -1) exactly. The order matters: Rx(r) Ry(p)
+// does not level it.
+TEST(LevelTrim, TheTrimOfATiltedBodyLevelsIt) {
+  const double r = 2.5 * M_PI / 180.0, p = -1.5 * M_PI / 180.0;
+  const Vec3 f(std::sin(p), -std::sin(r) * std::cos(p), -std::cos(r) * std::cos(p));
+  const LevelTrim t = level_trim_from_accel(2.0 * f);  // any length
+  EXPECT_NEAR(t.roll_deg, 2.5, 1e-12);
+  EXPECT_NEAR(t.pitch_deg, -1.5, 1e-12);
+  const Eigen::Matrix3d m = t.matrix();
+  EXPECT_LT((m * f - Vec3(0, 0, -1)).norm(), 1e-12);
+  EXPECT_LT((m.transpose() * m - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+  const Eigen::Matrix3d wrong_order = Eigen::AngleAxisd(r, Vec3::UnitX()).toRotationMatrix() *
+                                      Eigen::AngleAxisd(p, Vec3::UnitY()).toRotationMatrix();
+  EXPECT_GT((wrong_order * f - Vec3(0, 0, -1)).norm(), 1e-5);
+  // Trimmed mounting: the trim after the chip -> body rotation.
+  const Mounting mount;
+  EXPECT_LT((mount.trimmed(t).matrix() - m * mount.matrix()).norm(), 1e-15);
+  EXPECT_EQ(level_trim_from_accel(Vec3::Zero()).roll_deg, 0.0);
+}

@@ -42,9 +42,17 @@ bool same_tempcal(const std::string& daemon_file, const std::string& output) {
 }  // namespace
 
 int reload_daemon(RawStream& raw, const std::string& output) {
-  Client& c = raw.client();
+  std::string err;
+  if (!raw.client().send({{"cmd", "raw"}, {"enable", false}}, &err)) {
+    std::cerr << "attitudectl: reload: " << err << "\n";
+    return kExitNoDaemon;
+  }
+  return reload_daemon(raw.client(), output);
+}
+
+int reload_daemon(Client& c, const std::string& output) {
   std::string err, line;
-  if (!c.send({{"cmd", "raw"}, {"enable", false}}, &err) || !c.send({{"cmd", "reload"}}, &err)) {
+  if (!c.send({{"cmd", "reload"}}, &err)) {
     std::cerr << "attitudectl: reload: " << err << "\n";
     return kExitNoDaemon;
   }

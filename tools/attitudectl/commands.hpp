@@ -91,6 +91,16 @@ struct AccelCalibrateOptions {
   bool reload = false;
 };
 int run_accel_calibrate(const ClientOptions& c, const AccelCalibrateOptions& o);
+
+// The level trim: the vehicle stands level, the daemon's body-frame accel is averaged.
+struct LevelOptions {
+  std::string output;             // calibration file; its other tables are kept
+  double duration_s = 5.0;        // averaging time, s
+  double gyro_std_max_dps = 0.5;  // still: largest rate std per axis, deg/s
+  double accel_std_max_g = 0.01;  // still: largest accel std per axis, g
+  bool reload = false;
+};
+int run_level(const ClientOptions& c, const LevelOptions& o);
 // Fit (or two-point line), span check, report on stdout, tempcal written atomically.
 // Returns an exit code; *fit gets the result when there is one (also when refused).
 int write_tempcal_fit(const calib::Calibrator& cal, const FitCommon& o, bool two_point,

@@ -167,8 +167,25 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.1, 1000.0));
   acal->add_flag("--reload", accel_cal.reload, "ask the daemon to load the new file");
 
+  att::ctl::LevelOptions level;
+  auto* lvl = app.add_subcommand(
+      "level", "measure the level trim of the vehicle standing level (the [level] section)");
+  lvl->add_option("--output,-o", level.output,
+                  "calibration file (its [level] section; the others kept), written atomically")
+      ->required();
+  lvl->add_option("--duration", level.duration_s, "seconds to average, still and level")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 600.0));
+  lvl->add_option("--gyro-std", level.gyro_std_max_dps, "still: largest rate std per axis, deg/s")
+      ->capture_default_str()
+      ->check(positive());
+  lvl->add_option("--accel-std", level.accel_std_max_g, "still: largest accel std per axis, g")
+      ->capture_default_str()
+      ->check(positive());
+  lvl->add_flag("--reload", level.reload, "ask the daemon to load the new file");
+
   for (auto* sub : {get, stats, reload, config, watch, raw}) add_client_options(sub, &client, true);
-  for (auto* sub : {rec, cal, acal}) add_client_options(sub, &client, false);
+  for (auto* sub : {rec, cal, acal, lvl}) add_client_options(sub, &client, false);
 
   const std::string typed = typed_subcommand(argc, argv);
   const auto subs = app.get_subcommands([](CLI::App*) { return true; });
@@ -197,5 +214,6 @@ int main(int argc, char** argv) {
   if (app.got_subcommand(fit_cmd)) return att::ctl::run_fit(fit);
   if (app.got_subcommand(afit)) return att::ctl::run_accel_fit(accel_fit);
   if (app.got_subcommand(acal)) return att::ctl::run_accel_calibrate(client, accel_cal);
+  if (app.got_subcommand(lvl)) return att::ctl::run_level(client, level);
   return 2;
 }

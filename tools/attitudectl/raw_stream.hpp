@@ -48,6 +48,8 @@ RunStep guided_run_step(RawStream& raw, double t0_s, double max_duration_s, bool
 // Stops the stream, asks the daemon to reload, and checks in STATS that the tempcal
 // file it now uses is `output` and that it loaded. Returns an exit code.
 int reload_daemon(RawStream& raw, const std::string& output);
+// The same on a client that streams nothing.
+int reload_daemon(Client& c, const std::string& output);
 
 // Seconds of CLOCK_MONOTONIC.
 double monotonic_s();

@@ -51,6 +51,15 @@ std::string name_of(std::string_view base, int yaw) {
 
 }  // namespace
 
+Eigen::Matrix3d LevelTrim::matrix() const { return rot_y(pitch_deg) * rot_x(roll_deg); }
+
+LevelTrim level_trim_from_accel(const Vec3& f_body) {
+  if (!(f_body.norm() > 0.0)) return {};
+  constexpr double kDeg = 180.0 / M_PI;
+  return {std::atan2(-f_body.y(), -f_body.z()) * kDeg,
+          std::atan2(f_body.x(), std::hypot(f_body.y(), f_body.z())) * kDeg};
+}
+
 Mounting::Mounting() : r_body_chip_(snap(rot_x(180))) {}
 
 std::vector<std::string> Mounting::rotation_names() {

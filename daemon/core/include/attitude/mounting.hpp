@@ -13,6 +13,22 @@
 
 namespace att {
 
+// The installation's level trim ([level] of the calibration file, `attitudectl level`):
+// the tilt the mounted sensor shows with the vehicle standing level, taken out after the
+// mounting rotation, v_vehicle = Ry(pitch_deg) Rx(roll_deg) v_body. No yaw: a level
+// vehicle says nothing about heading.
+struct LevelTrim {
+  double roll_deg = 0.0;
+  double pitch_deg = 0.0;
+  Eigen::Matrix3d matrix() const;  // Ry(pitch_deg) Rx(roll_deg)
+};
+// Beyond this the sensor sits tilted on purpose: sensor.rotation, not a trim.
+inline constexpr double kLevelTrimMax_deg = 20.0;
+// The trim that levels a body whose mean specific force at rest is f_body (FRD, g; it
+// reads (0, 0, -1) on a level body): roll = atan2(-f_y, -f_z), pitch = atan2(f_x,
+// hypot(f_y, f_z)). Zero trim for a zero vector.
+LevelTrim level_trim_from_accel(const Vec3& f_body);
+
 class Mounting {
  public:
   Mounting();  // default: "roll180" (board flat, chip X forward, chip Z up)
@@ -27,6 +43,8 @@ class Mounting {
   static std::vector<std::string> rotation_names();
 
   const Eigen::Matrix3d& matrix() const { return r_body_chip_; }
+  // This mounting followed by the level trim: chip -> vehicle.
+  Mounting trimmed(const LevelTrim& trim) const { return Mounting(trim.matrix() * r_body_chip_); }
   Vec3 apply(const Vec3& v_chip) const { return r_body_chip_ * v_chip; }
 
  private:
