@@ -23,6 +23,9 @@ class Mpu6050Stack final : public ImuDriver {
 
   bool init() override { return chip_.init(); }
   void read(SensorBatch* out) override { chip_.read(out); }
+  void read_after_edge(SensorBatch* out, double edge_t_s) override {
+    chip_.read_after_edge(out, edge_t_s);
+  }
   bool retry_in_background() override { return chip_.retry_in_background(); }
   std::string_view state_name() const override { return chip_.state_name(); }
   std::uint32_t flags() const override { return chip_.flags(); }

@@ -107,6 +107,29 @@ TEST(SensorRegistry, TheSimFactoryGivesARunningDriverWithTheChipsSettings) {
   ASSERT_NE(sim::simulated_chip(*d), nullptr);
 }
 
+// The driver the daemon gets from the registry passes the data-ready edge on to the chip:
+// the first batch after the FIFO reset (no timeline to continue) has its newest sample
+// at the edge exactly. At 10 Hz (SMPLRT_DIV 99) a read within half a period, 50 ms, of
+// the edge is fresh on any machine.
+TEST(SensorRegistry, TheRegistryDriverDatesTheNewestSampleByTheEdge) {
+  SensorDriverConfigs configs;
+  configs.edit<sim::SimConfig>("sim").scenario = "rest";
+  configs.edit<Mpu6050Config>("mpu6050").sample_rate_div = 99;  // 1 kHz / 100
+  std::string err;
+  auto d = make_sensor_driver("sim", defaults_setup(configs), &err);
+  ASSERT_NE(d, nullptr) << err;
+  ASSERT_TRUE(d->init()) << d->last_error();
+  ASSERT_DOUBLE_EQ(d->sample_rate_hz(), 10.0);
+  SensorBatch b;
+  d->read(&b);  // resets the FIFO
+  std::this_thread::sleep_for(std::chrono::milliseconds(350));
+  const double edge_s = static_cast<double>(monotonic_ns()) * 1e-9;
+  d->read_after_edge(&b, edge_s);
+  ASSERT_EQ(b.status, SensorStatus::ok);
+  ASSERT_GT(b.size, 0u);
+  EXPECT_DOUBLE_EQ(b.samples[b.size - 1].t_s, edge_s);
+}
+
 TEST(SensorCounterTable, KeepsOrderLooksUpByNameAndStopsAtCapacity) {
   SensorCounterTable t;
   EXPECT_TRUE(t.entries().empty());
