@@ -14,10 +14,8 @@
 namespace att {
 namespace {
 
-// The schedule is kept in integer nanoseconds so that it never drifts.
-std::int64_t mono_ns() { return monotonic_ns(); }
-
-double mono_s() { return static_cast<double>(mono_ns()) * 1e-9; }
+// The schedule is kept in integer nanoseconds (monotonic_ns) so that it never drifts.
+double mono_s() { return static_cast<double>(monotonic_ns()) * 1e-9; }
 
 // Estimator flags that stay true without a new sample (configuration, yaw reference);
 // the per-sample ones (accel_rejected, sample_rejected, at_rest, temp_clamped) are not
@@ -134,7 +132,7 @@ void RtLoop::run() {
   const int publish_every = static_cast<int>(std::fmax(1.0, params_.rate_hz / 20.0));
   loop_start_s_ = mono_s();
   last_valid_.flags = kFlagInitializing;  // what a stale tick says before the first sample
-  std::int64_t next_ns = mono_ns() + period_ns;
+  std::int64_t next_ns = monotonic_ns() + period_ns;
   int since_publish = publish_every - 1;  // the first tick publishes: STATS never shows 0 ticks
   bool work_late = false;
   while (!stop_.load(std::memory_order_acquire)) {
@@ -144,7 +142,7 @@ void RtLoop::run() {
     const timespec deadline = to_timespec(wake_ns);
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, nullptr) == EINTR) {
     }
-    const std::int64_t woke_ns = mono_ns();
+    const std::int64_t woke_ns = monotonic_ns();
     const std::int64_t late_ns = woke_ns - wake_ns;
     ++stats_.ticks;
     stats_.latency.add(static_cast<double>(late_ns) * 1e-9);
@@ -167,7 +165,7 @@ void RtLoop::run() {
 
     tick(edge_ns >= 0 ? static_cast<double>(edge_ns) * 1e-9 : -1.0);
     // Past the next deadline already: the next wake-up is late because of this tick.
-    work_late = mono_ns() > next_ns;
+    work_late = monotonic_ns() > next_ns;
 
     if (++since_publish >= publish_every || stats_due_) {
       since_publish = 0;
@@ -204,7 +202,7 @@ std::int64_t RtLoop::wait_for_edge(std::int64_t next_ns) {
   }
   ++stats_.drdy_fallbacks;
   edge_misses_ = 0;
-  timer_until_ns_ = mono_ns() + kTimerAloneNs;
+  timer_until_ns_ = monotonic_ns() + kTimerAloneNs;
   return -1;
 }
 

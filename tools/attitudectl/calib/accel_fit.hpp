@@ -107,12 +107,12 @@ struct AccelFitResult {
 // up and once down); fails naming the missing faces, on no convergence, or when the
 // result is implausible (find_implausible_accel_cal).
 //
-// Then, with nine poses or more, the full model |M (m - offset)| = 1 g with M symmetric
-// (nine unknowns; a rotation of M changes no norm, so the symmetric one is the unique
-// answer) from the per-axis result. It replaces the per-axis fit when the poses
-// determine it (poses on the faces alone do not: the cross terms enter their norms only
-// at second order) and some cross term exceeds three of its standard errors (from the
-// residual and (J^T J)^-1); else the per-axis fit stands.
+// Then, with ten poses or more (nine unknowns and one spare equation), the full model
+// |M (m - offset)| = 1 g with M symmetric (a rotation of M changes no norm, so the
+// symmetric one is the unique answer) from the per-axis result. It replaces the
+// per-axis fit when the poses determine it (poses on the faces alone do not: the cross
+// terms enter their norms only at second order) and some cross term exceeds three of
+// its standard errors (from the residual and (J^T J)^-1); else the per-axis fit stands.
 std::optional<AccelFitResult> fit_accel(const std::vector<Pose>& poses, std::string* error);
 
 // What is still missing, "" when every face has a pose: "missing: -x up, +z up".
