@@ -40,7 +40,7 @@ Mpu6050Config parse_config(TomlSection& s) {
   }
   get_int_as(s, "sample_rate_div", 0, 255, &c.sample_rate_div);
   s.get_bool("fifo", &c.fifo);
-  std::vector<long long> w;
+  std::vector<long long> w(c.whoami.begin(), c.whoami.end());  // the default, for the settings
   if (s.get_int_list("whoami", 0, 255, &w)) c.whoami.assign(w.begin(), w.end());
   get_int_as(s, "fault_after", 1, 10000, &c.fault_after);
   get_int_as(s, "stuck_after", 2, 1000000, &c.stuck_after);

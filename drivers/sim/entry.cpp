@@ -37,7 +37,7 @@ void read_faults(TomlSection s, SimConfig* c) {
 }
 
 void read_vec3(TomlSection& s, const std::string& key, double lo, double hi, Vec3* out) {
-  std::vector<double> v;
+  std::vector<double> v{out->x(), out->y(), out->z()};  // the default, also for the settings
   if (s.get_double_list(key, lo, hi, 3, 3, &v)) *out = Vec3(v[0], v[1], v[2]);
 }
 
