@@ -15,15 +15,6 @@ constexpr SensorDriverEntry kSensorDrivers[] = {
 
 }  // namespace
 
-void SensorDriverConfigs::set(std::string_view driver, std::any settings) {
-  for (Item& i : items_)
-    if (i.driver == driver) {
-      i.settings = std::move(settings);
-      return;
-    }
-  items_.push_back(Item{std::string(driver), std::move(settings)});
-}
-
 std::span<const SensorDriverEntry> sensor_drivers() { return kSensorDrivers; }
 
 std::vector<std::string> sensor_driver_names() {

@@ -14,6 +14,7 @@
 
 #include "attitude/mounting.hpp"
 #include "data_ready.hpp"
+#include "section_configs.hpp"
 #include "sensor.hpp"
 
 namespace att {
@@ -22,50 +23,7 @@ class TomlSection;
 
 // Every driver's parsed settings, by driver name. A driver absent here runs with the
 // defaults of its settings struct.
-class SensorDriverConfigs {
- public:
-  void set(std::string_view driver, std::any settings);
-  // The settings of `driver` as T, or T's defaults when none were parsed.
-  template <class T>
-  const T& get(std::string_view driver) const {
-    for (const Item& i : items_)
-      if (i.driver == driver)
-        if (const T* t = std::any_cast<T>(&i.settings)) return *t;
-    return defaults<T>();
-  }
-  // For tests and tools that adjust one driver's settings.
-  template <class T>
-  T& edit(std::string_view driver) {
-    for (Item& i : items_)
-      if (i.driver == driver)
-        if (T* t = std::any_cast<T>(&i.settings)) return *t;
-    set(driver, T{});
-    return *std::any_cast<T>(&items_.back().settings);
-  }
-
- private:
-  // T's defaults, made once. GCC 12 with the package's hardening flags (-O2, fortify)
-  // reports the guarded static's std::string members as maybe uninitialized when this
-  // is inlined into a constant table's lambdas (a false positive: the guard orders it).
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
-  template <class T>
-  static const T& defaults() {
-    static const T kDefaults{};
-    return kDefaults;
-  }
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
-
-  struct Item {
-    std::string driver;
-    std::any settings;
-  };
-  std::vector<Item> items_;
-};
+using SensorDriverConfigs = SectionConfigs;
 
 // What a driver's factory gets besides its own settings.
 struct SensorSetup {

@@ -4,11 +4,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 find_package(Threads REQUIRED)
 
-# LoopParams on their own, for the config parser (att_config) that reads [loop] into them.
-add_library(att_loop_params INTERFACE)
-target_include_directories(att_loop_params INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-
-add_library(att_daemon STATIC rt_loop.cpp output_registry.cpp daemon.cpp log.cpp)
+add_library(att_daemon STATIC rt_loop.cpp daemon.cpp log.cpp)
 target_include_directories(att_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(att_daemon PUBLIC att_config att_drivers att_io PkgConfig::SYSTEMD
                       Threads::Threads PRIVATE att_warnings)

@@ -565,16 +565,19 @@ bool Daemon::setup(std::string* error) {
   log::write(log::info, "loop thread: %s priority %d", su.sched_fifo ? "SCHED_FIFO" : "SCHED_OTHER",
              su.priority);
 
-  // Outputs, from the one table (output_registry.cpp). STATS has the loop's sections,
+  // Outputs, from the one table (daemon/io/output_registry.cpp). STATS has the loop's sections,
   // then every output's, and goes to each output that answers "stats".
   io::OutputEnv env;
   env.loop_rate_hz = cfg.loop.rate_hz;
   env.log = [](std::string_view m) {
     log::write(log::warning, "%.*s", static_cast<int>(m.size()), m.data());
   };
+  env.info = [](std::string_view m) {
+    log::write(log::info, "%.*s", static_cast<int>(m.size()), m.data());
+  };
   env.reload = [this] { return reload(); };
   env.config = [this] { return io::config_line(config_path, cfg.settings); };
-  if (!make_outputs(output_registry(), cfg, env, &outputs, error)) return false;
+  if (!io::make_outputs(io::output_registry(), cfg.outputs, env, &outputs, error)) return false;
   stats = {
       {"loop", [this] { return loop_json(loop->stats()); }},
       {"sensor", [this] { return sensor_json(loop->stats(), cfg.sensor.driver, self_test); }},

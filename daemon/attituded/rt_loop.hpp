@@ -27,7 +27,7 @@
 #include <string>
 
 #include "attitude/pipeline.hpp"
-#include "attituded/loop_params.hpp"
+#include "loop_params.hpp"
 #include "drivers/data_ready.hpp"
 #include "drivers/mag.hpp"
 #include "drivers/sensor.hpp"

@@ -49,7 +49,7 @@ void read_rotation(TomlSection& s, std::string* name, Mounting* rotation) {
 }
 
 // The rotation the daemon runs with: its name, or the matrix row-major.
-io::SettingValue rotation_setting(const std::string& name, const Mounting& rotation) {
+SettingValue rotation_setting(const std::string& name, const Mounting& rotation) {
   if (name != "matrix") return name;
   std::vector<double> rows;
   const Eigen::Matrix3d& r = rotation.matrix();
@@ -189,84 +189,18 @@ void read_tempcal(TomlSection s, TempcalConfig* c) {
   s.finish();
 }
 
-// A network interface name, as the kernel takes it (IFNAMSIZ 16 with the terminator).
-void read_interface(TomlSection& s, std::string* interface) {
-  if (s.get_string("interface", interface) &&
-      (interface->empty() || interface->size() >= 16 || interface->find('/') != std::string::npos))
-    s.error(s.node("interface"), "interface", "must be a network interface name (1-15 chars)");
-}
-
-void read_can(TomlSection s, OutputConfig<io::CanSenderParams>* out) {
-  s.get_bool("enabled", &out->enabled);
-  io::CanSenderParams* c = &out->params;
-  read_interface(s, &c->interface);
-  // Four messages from base_id: the last must stay within 11 bits.
-  get_int_as(s, "base_id", 0, 0x7FF - (io::kCanMessageCount - 1), &c->base_id);
-  s.get_double("attitude_rate_hz", 0, 1000, &c->attitude_rate_hz);
-  s.get_double("rates_rate_hz", 0, 1000, &c->rates_rate_hz);
-  s.get_double("accel_temp_rate_hz", 0, 1000, &c->accel_temp_rate_hz);
-  s.get_double("quaternion_rate_hz", 0, 1000, &c->quaternion_rate_hz);
-  s.finish();
-}
-
-void read_socket(TomlSection s, OutputConfig<io::SocketServerParams>* out) {
-  s.get_bool("enabled", &out->enabled);
-  io::SocketServerParams* c = &out->params;
-  if (s.get_string("path", &c->path)) {
-    // sun_path holds 108 bytes including the terminator.
-    if (c->path.size() < 2 || c->path.size() > 107 || c->path[0] != '/' ||
-        c->path.find('\0') != std::string::npos)
-      s.error(s.node("path"), "path", "must be an absolute path of 2 to 107 characters");
+// Every output's section, in registry order: `enabled` first, then the output's own keys
+// (its entry's parse), whichever outputs run: a config stays valid when only an
+// `enabled` changes.
+void read_outputs(TomlSection& top, io::OutputSections* out) {
+  for (const io::OutputEntry& e : io::output_registry()) {
+    TomlSection s = top.sub(std::string(e.name));
+    bool enabled = e.enabled_by_default;
+    s.get_bool("enabled", &enabled);
+    out->set_enabled(e.name, enabled);
+    out->params.set(e.name, e.parse(s));
+    s.finish();
   }
-  get_int_as(s, "mode", 0, 0777, &c->mode);
-  get_int_as(s, "max_clients", 1, 1024, &c->max_clients);
-  get_int_as(s, "max_clients_per_user", 1, 1024, &c->max_clients_per_user);
-  s.get_double("idle_timeout_s", 0.0, 86400.0, &c->idle_timeout_s);
-  get_int_as(s, "send_buffer_bytes", 4096, 16 * 1024 * 1024, &c->send_buffer_bytes);
-  s.finish();
-}
-
-void read_mavlink(TomlSection s, OutputConfig<io::MavlinkSenderParams>* out) {
-  s.get_bool("enabled", &out->enabled);
-  io::MavlinkSenderParams* m = &out->params;
-  std::string why;
-  if (s.get_string("target", &m->target) && !io::parse_udp_target(m->target, &why))
-    s.error(s.node("target"), "target", why);
-  get_int_as(s, "system_id", 1, 255, &m->system_id);
-  get_int_as(s, "component_id", 1, 255, &m->component_id);
-  s.get_double("heartbeat_rate_hz", 0, 10, &m->heartbeat_rate_hz);
-  s.get_double("sys_status_rate_hz", 0, 10, &m->sys_status_rate_hz);
-  s.get_double("attitude_rate_hz", 0, 1000, &m->attitude_rate_hz);
-  s.get_double("attitude_quaternion_rate_hz", 0, 1000, &m->attitude_quaternion_rate_hz);
-  s.get_double("highres_imu_rate_hz", 0, 1000, &m->highres_imu_rate_hz);
-  s.finish();
-}
-
-// [j1939.name]: the NAME's fields, each within its width (J1939-81).
-void read_j1939_name(TomlSection s, io::j1939::NameFields* n) {
-  get_int_as(s, "identity_number", 0, (1 << 21) - 1, &n->identity_number);
-  get_int_as(s, "manufacturer_code", 0, (1 << 11) - 1, &n->manufacturer_code);
-  get_int_as(s, "ecu_instance", 0, 7, &n->ecu_instance);
-  get_int_as(s, "function_instance", 0, 31, &n->function_instance);
-  get_int_as(s, "function", 0, 255, &n->function);
-  get_int_as(s, "vehicle_system", 0, 127, &n->vehicle_system);
-  get_int_as(s, "vehicle_system_instance", 0, 15, &n->vehicle_system_instance);
-  get_int_as(s, "industry_group", 0, 7, &n->industry_group);
-  s.get_bool("arbitrary_address_capable", &n->arbitrary_address_capable);
-  s.finish();
-}
-
-void read_j1939(TomlSection s, OutputConfig<io::J1939SenderParams>* out) {
-  s.get_bool("enabled", &out->enabled);
-  io::J1939SenderParams* j = &out->params;
-  read_interface(s, &j->interface);
-  // 254 is the null address and 255 the global one: neither can be claimed.
-  get_int_as(s, "address", 0, 253, &j->address);
-  read_j1939_name(s.sub("name"), &j->name);
-  s.get_double("ssi2_rate_hz", 0, 1000, &j->ssi2_rate_hz);
-  s.get_double("angular_rate_rate_hz", 0, 1000, &j->angular_rate_rate_hz);
-  s.get_double("acceleration_rate_hz", 0, 1000, &j->acceleration_rate_hz);
-  s.finish();
 }
 
 std::optional<Config> parse_impl(std::string_view text, const std::string& source,
@@ -290,10 +224,7 @@ std::optional<Config> parse_impl(std::string_view text, const std::string& sourc
   read_loop(top.sub("loop"), &cfg.loop);
   read_filter(top.sub("filter"), &cfg.filter);
   read_tempcal(top.sub("tempcal"), &cfg.tempcal);
-  read_can(top.sub("can"), &cfg.can);
-  read_socket(top.sub("socket"), &cfg.socket);
-  read_mavlink(top.sub("mavlink"), &cfg.mavlink);
-  read_j1939(top.sub("j1939"), &cfg.j1939);
+  read_outputs(top, &cfg.outputs);
   top.finish();
   if (!errs.messages().empty()) {
     if (errors)
@@ -356,18 +287,18 @@ bool reload_applies(const std::string& key) {
   return key.starts_with("filter.") || key.starts_with("tempcal.");
 }
 
-std::vector<std::string> changed_keys(const io::Settings& running, const io::Settings& fresh) {
-  auto find = [](const io::Settings& in, const std::string& key) -> const io::Setting* {
-    for (const io::Setting& s : in)
+std::vector<std::string> changed_keys(const Settings& running, const Settings& fresh) {
+  auto find = [](const Settings& in, const std::string& key) -> const Setting* {
+    for (const Setting& s : in)
       if (s.key == key) return &s;
     return nullptr;
   };
   std::vector<std::string> keys;
-  for (const io::Setting& f : fresh) {
-    const io::Setting* r = find(running, f.key);
+  for (const Setting& f : fresh) {
+    const Setting* r = find(running, f.key);
     if (!r || r->value != f.value) keys.push_back(f.key);
   }
-  for (const io::Setting& r : running)
+  for (const Setting& r : running)
     if (!find(fresh, r.key)) keys.push_back(r.key);
   return keys;
 }
@@ -375,9 +306,9 @@ std::vector<std::string> changed_keys(const io::Settings& running, const io::Set
 void apply_reload(const Config& fresh, Config* running) {
   running->filter = fresh.filter;
   running->tempcal = fresh.tempcal;
-  for (io::Setting& r : running->settings) {
+  for (Setting& r : running->settings) {
     if (!reload_applies(r.key)) continue;
-    for (const io::Setting& f : fresh.settings)
+    for (const Setting& f : fresh.settings)
       if (f.key == r.key) r.value = f.value;
   }
 }

@@ -2,8 +2,9 @@
 #pragma once
 // attituded.toml: the daemon's configuration, also read by `attitudectl replay --config`.
 // Every key is optional. Sections are read straight into the components' params
-// (FilterParams, LoopParams, CanSenderParams, SocketServerParams), whose defaults are the
-// documented ones (etc/attituded.toml, attituded.toml(5)).
+// (FilterParams, LoopParams; each sensor driver's and each output's own, parsed by its
+// registry entry), whose defaults are the documented ones (etc/attituded.toml,
+// attituded.toml(5)).
 // Unknown keys, wrong types and out-of-range values are errors naming file:line and key.
 #include <cstdint>
 #include <optional>
@@ -11,13 +12,11 @@
 #include <vector>
 
 #include "attitude/pipeline.hpp"
-#include "attituded/loop_params.hpp"
-#include "can_sender.hpp"
 #include "drivers/mag_registry.hpp"
 #include "drivers/registry.hpp"
-#include "j1939_sender.hpp"
-#include "mavlink_sender.hpp"
-#include "socket_server.hpp"
+#include "loop_params.hpp"
+#include "output_registry.hpp"
+#include "settings.hpp"
 
 namespace att {
 
@@ -47,14 +46,6 @@ struct MagSection {
   SensorDriverConfigs drivers;  // e.g. drivers.get<Hmc5883lConfig>("hmc5883l")
 };
 
-// An output's section ([can], [socket]): whether the daemon runs it, and the output's own
-// params, read straight into them (their defaults are the documented ones).
-template <class Params>
-struct OutputConfig {
-  bool enabled = true;
-  Params params;
-};
-
 struct TempcalConfig {
   std::string file;  // empty: no compensation
 };
@@ -66,13 +57,13 @@ struct Config {
   LoopParams loop;
   FilterParams filter;
   TempcalConfig tempcal;
-  OutputConfig<io::CanSenderParams> can;
-  OutputConfig<io::SocketServerParams> socket;
-  OutputConfig<io::MavlinkSenderParams> mavlink{false, {}};  // off unless asked for
-  OutputConfig<io::J1939SenderParams> j1939{false, {}};      // off unless asked for
+  // Every output's section ([can], [socket], ...), each parsed by its registry entry
+  // (daemon/io/output_registry.hpp): outputs.enabled("can"),
+  // outputs.params.get<io::CanSenderParams>("can").
+  io::OutputSections outputs;
   // Every key with the value it runs with (the file's or the default), in parse order:
   // what "config" prints, and what a reload compares.
-  io::Settings settings;
+  Settings settings;
 };
 
 // Keys of `settings` a reload applies to the running daemon: [filter] and [tempcal].
@@ -81,7 +72,7 @@ bool reload_applies(const std::string& key);
 
 // Keys whose value differs between two settings lists (or that only one has), in the
 // order of `fresh`, then those only in `running`.
-std::vector<std::string> changed_keys(const io::Settings& running, const io::Settings& fresh);
+std::vector<std::string> changed_keys(const Settings& running, const Settings& fresh);
 
 // A reload: the running config takes fresh's [filter] and [tempcal] (and their settings);
 // everything else stays as it started.

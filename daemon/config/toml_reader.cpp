@@ -15,7 +15,7 @@ void TomlErrors::add(const toml::node* where, const std::string& key, const std:
 }
 
 TomlSection::TomlSection(const toml::table* table, std::string prefix, TomlErrors* errors,
-                         std::vector<std::string>* known_keys, io::Settings* settings)
+                         std::vector<std::string>* known_keys, Settings* settings)
     : table_(table),
       prefix_(std::move(prefix)),
       errors_(errors),
@@ -37,8 +37,8 @@ ScopedNote(TomlSection&, const std::string&, T*) -> ScopedNote<T>;
 
 }  // namespace
 
-void TomlSection::note(const std::string& key, io::SettingValue value) {
-  if (settings_) settings_->push_back(io::Setting{prefix_ + key, std::move(value)});
+void TomlSection::note(const std::string& key, SettingValue value) {
+  if (settings_) settings_->push_back(Setting{prefix_ + key, std::move(value)});
 }
 
 const toml::node* TomlSection::lookup(const std::string& key) {

@@ -10,7 +10,7 @@
 
 #include <toml++/toml.h>
 
-#include "json_encode.hpp"
+#include "settings.hpp"
 
 namespace att {
 
@@ -32,7 +32,7 @@ class TomlSection {
   // Every get() appends its key and the value it leaves in *out (read or default) to
   // *settings when that is given: the configuration the caller runs with.
   TomlSection(const toml::table* table, std::string prefix, TomlErrors* errors,
-              std::vector<std::string>* known_keys, io::Settings* settings = nullptr);
+              std::vector<std::string>* known_keys, Settings* settings = nullptr);
 
   // Each returns true when the key was present and valid (out left unchanged otherwise).
   bool get_string(const std::string& key, std::string* out,
@@ -47,7 +47,7 @@ class TomlSection {
   // Raw access for keys of several shapes; the key is marked known.
   const toml::node* node(const std::string& key);
   // The value a key read through node() runs with, for the settings.
-  void note(const std::string& key, io::SettingValue value);
+  void note(const std::string& key, SettingValue value);
   TomlSection sub(const std::string& key);
   // Report every key of the table that no get() asked for.
   void finish();
@@ -64,7 +64,7 @@ class TomlSection {
   std::string prefix_;
   TomlErrors* errors_;
   std::vector<std::string>* known_;
-  io::Settings* settings_;
+  Settings* settings_;
   std::set<std::string> used_;
 };
 

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "json_encode.hpp"
+#include "toml_reader.hpp"
 
 namespace att::io {
 namespace {
@@ -179,6 +180,23 @@ nlohmann::json CanSender::stats_json() const {
   j["state"] = state() == CanLinkState::up ? "up" : "down";
   j["last_error"] = counters_.last_errno == 0 ? std::string() : errno_text(counters_.last_errno);
   return j;
+}
+
+CanSenderParams parse_can_section(TomlSection& s) {
+  CanSenderParams c;
+  read_interface(s, &c.interface);
+  // Four messages from base_id: the last must stay within 11 bits.
+  get_int_as(s, "base_id", 0, 0x7FF - (kCanMessageCount - 1), &c.base_id);
+  s.get_double("attitude_rate_hz", 0, 1000, &c.attitude_rate_hz);
+  s.get_double("rates_rate_hz", 0, 1000, &c.rates_rate_hz);
+  s.get_double("accel_temp_rate_hz", 0, 1000, &c.accel_temp_rate_hz);
+  s.get_double("quaternion_rate_hz", 0, 1000, &c.quaternion_rate_hz);
+  return c;
+}
+
+std::unique_ptr<Output> make_can_sender(const CanSenderParams& params, const OutputEnv& env,
+                                        std::string*) {
+  return std::make_unique<CanSender>(params, env.log);
 }
 
 }  // namespace att::io

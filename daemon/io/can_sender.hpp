@@ -134,4 +134,15 @@ class CanSender final : public Output {
   CanSenderCounters counters_;
 };
 
+// [can] in the output registry: its keys (interface, base_id, the four *_rate_hz) and
+// the sender built from them (it opens at its first poll).
+CanSenderParams parse_can_section(TomlSection& section);
+std::unique_ptr<Output> make_can_sender(const CanSenderParams& params, const OutputEnv& env,
+                                        std::string* error);
+inline constexpr OutputEntry kCanOutput = {
+    "can", true, [](TomlSection& s) { return std::any(parse_can_section(s)); },
+    [](const SectionConfigs& c, const OutputEnv& env, std::string* error) {
+      return make_can_sender(c.get<CanSenderParams>("can"), env, error);
+    }};
+
 }  // namespace att::io

@@ -15,6 +15,7 @@
 
 #include "flag_names.hpp"
 #include "json_encode.hpp"
+#include "toml_reader.hpp"
 
 namespace att::io {
 namespace {
@@ -346,6 +347,48 @@ nlohmann::json J1939Sender::stats_json() const {
   j["name"] = hex_name(claimer_.name());
   j["last_error"] = counters_.last_errno == 0 ? std::string() : errno_text(counters_.last_errno);
   return j;
+}
+
+namespace {
+
+// [j1939.name]: the NAME's fields, each within its width (J1939-81).
+void read_j1939_name(TomlSection s, j1939::NameFields* n) {
+  get_int_as(s, "identity_number", 0, (1 << 21) - 1, &n->identity_number);
+  get_int_as(s, "manufacturer_code", 0, (1 << 11) - 1, &n->manufacturer_code);
+  get_int_as(s, "ecu_instance", 0, 7, &n->ecu_instance);
+  get_int_as(s, "function_instance", 0, 31, &n->function_instance);
+  get_int_as(s, "function", 0, 255, &n->function);
+  get_int_as(s, "vehicle_system", 0, 127, &n->vehicle_system);
+  get_int_as(s, "vehicle_system_instance", 0, 15, &n->vehicle_system_instance);
+  get_int_as(s, "industry_group", 0, 7, &n->industry_group);
+  s.get_bool("arbitrary_address_capable", &n->arbitrary_address_capable);
+  s.finish();
+}
+
+}  // namespace
+
+J1939SenderParams parse_j1939_section(TomlSection& s) {
+  J1939SenderParams j;
+  read_interface(s, &j.interface);
+  // 254 is the null address and 255 the global one: neither can be claimed.
+  get_int_as(s, "address", 0, 253, &j.address);
+  read_j1939_name(s.sub("name"), &j.name);
+  s.get_double("ssi2_rate_hz", 0, 1000, &j.ssi2_rate_hz);
+  s.get_double("angular_rate_rate_hz", 0, 1000, &j.angular_rate_rate_hz);
+  s.get_double("acceleration_rate_hz", 0, 1000, &j.acceleration_rate_hz);
+  return j;
+}
+
+std::unique_ptr<Output> make_j1939_sender(const J1939SenderParams& params, const OutputEnv& env,
+                                          std::string*) {
+  if (env.info) {
+    char line[128];
+    std::snprintf(line, sizeof line, "j1939: on %s, preferred address %u, NAME %016llX",
+                  params.interface.c_str(), params.address,
+                  static_cast<unsigned long long>(j1939::pack_name(params.name)));
+    env.info(line);
+  }
+  return std::make_unique<J1939Sender>(params, env.log);
 }
 
 }  // namespace att::io

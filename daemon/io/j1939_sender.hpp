@@ -159,4 +159,15 @@ class J1939Sender final : public Output {
   J1939SenderCounters counters_;
 };
 
+// [j1939] in the output registry: its keys (interface, address, [j1939.name], the
+// *_rate_hz) and the sender built from them (it opens and claims at its first poll).
+J1939SenderParams parse_j1939_section(TomlSection& section);
+std::unique_ptr<Output> make_j1939_sender(const J1939SenderParams& params, const OutputEnv& env,
+                                          std::string* error);
+inline constexpr OutputEntry kJ1939Output = {
+    "j1939", false, [](TomlSection& s) { return std::any(parse_j1939_section(s)); },
+    [](const SectionConfigs& c, const OutputEnv& env, std::string* error) {
+      return make_j1939_sender(c.get<J1939SenderParams>("j1939"), env, error);
+    }};
+
 }  // namespace att::io

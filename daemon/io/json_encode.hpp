@@ -7,13 +7,13 @@
 #include <functional>
 #include <string>
 #include <string_view>
-#include <variant>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "attitude/pipeline.hpp"
 #include "counter_table.hpp"
+#include "settings.hpp"
 #include "snapshot.hpp"
 
 namespace att::io {
@@ -42,16 +42,6 @@ struct StatsSection {
   std::function<nlohmann::json()> fn;
 };
 using StatsSections = std::vector<StatsSection>;
-
-// One key of the configuration with the value the daemon runs with (the file's, or the
-// default when the file leaves it out), e.g. {"filter.tau_s", 0.5}.
-using SettingValue =
-    std::variant<bool, long long, double, std::string, std::vector<long long>, std::vector<double>>;
-struct Setting {
-  std::string key;  // dotted path, "loop.rate_hz"
-  SettingValue value;
-};
-using Settings = std::vector<Setting>;
 
 // STATS "filter": the PipelineStatus, rates body frame, deg/s.
 nlohmann::json filter_status_json(const PipelineStatus& s);

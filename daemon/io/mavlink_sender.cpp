@@ -13,6 +13,7 @@
 
 #include "flag_names.hpp"
 #include "json_encode.hpp"
+#include "toml_reader.hpp"
 
 namespace att::io {
 namespace {
@@ -270,6 +271,30 @@ double MavlinkSender::next_output_due_s() const {
   double due = HUGE_VAL;
   for (const RateGate& g : gates_) due = std::fmin(due, rate_gate_next_due_s(g));
   return due;
+}
+
+MavlinkSenderParams parse_mavlink_section(TomlSection& s) {
+  MavlinkSenderParams m;
+  std::string why;
+  if (s.get_string("target", &m.target) && !parse_udp_target(m.target, &why))
+    s.error(s.node("target"), "target", why);
+  get_int_as(s, "system_id", 1, 255, &m.system_id);
+  get_int_as(s, "component_id", 1, 255, &m.component_id);
+  s.get_double("heartbeat_rate_hz", 0, 10, &m.heartbeat_rate_hz);
+  s.get_double("sys_status_rate_hz", 0, 10, &m.sys_status_rate_hz);
+  s.get_double("attitude_rate_hz", 0, 1000, &m.attitude_rate_hz);
+  s.get_double("attitude_quaternion_rate_hz", 0, 1000, &m.attitude_quaternion_rate_hz);
+  s.get_double("highres_imu_rate_hz", 0, 1000, &m.highres_imu_rate_hz);
+  return m;
+}
+
+std::unique_ptr<Output> make_mavlink_sender(const MavlinkSenderParams& params, const OutputEnv& env,
+                                            std::string*) {
+  if (env.info)
+    env.info("mavlink: MAVLink 2 to " + params.target + " as system " +
+             std::to_string(params.system_id) + " component " +
+             std::to_string(params.component_id));
+  return std::make_unique<MavlinkSender>(params, env.log);
 }
 
 }  // namespace att::io

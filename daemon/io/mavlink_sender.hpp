@@ -140,4 +140,15 @@ class MavlinkSender final : public Output {
   MavlinkSenderCounters counters_;
 };
 
+// [mavlink] in the output registry: its keys (target, system_id, component_id, the
+// *_rate_hz) and the sender built from them (it opens at its first poll).
+MavlinkSenderParams parse_mavlink_section(TomlSection& section);
+std::unique_ptr<Output> make_mavlink_sender(const MavlinkSenderParams& params, const OutputEnv& env,
+                                            std::string* error);
+inline constexpr OutputEntry kMavlinkOutput = {
+    "mavlink", false, [](TomlSection& s) { return std::any(parse_mavlink_section(s)); },
+    [](const SectionConfigs& c, const OutputEnv& env, std::string* error) {
+      return make_mavlink_sender(c.get<MavlinkSenderParams>("mavlink"), env, error);
+    }};
+
 }  // namespace att::io

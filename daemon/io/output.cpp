@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "toml_reader.hpp"
+
 namespace att::io {
 
 double deliver_samples(SnapshotRing& ring, const Outputs& outputs, double last_t_s) {
@@ -30,6 +32,12 @@ double samples_until_due(double due_s, double last_sample_t_s, double period_s,
   if (!(due_s < HUGE_VAL)) return max_samples;
   const double n = std::ceil((due_s - last_sample_t_s) / period_s - 0.75);
   return std::fmin(std::fmax(n, 1.0), max_samples);
+}
+
+void read_interface(TomlSection& s, std::string* interface) {
+  if (s.get_string("interface", interface) &&
+      (interface->empty() || interface->size() >= 16 || interface->find('/') != std::string::npos))
+    s.error(s.node("interface"), "interface", "must be a network interface name (1-15 chars)");
 }
 
 }  // namespace att::io

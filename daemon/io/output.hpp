@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 // The output interface: everything the daemon sends its samples to (CAN, the Unix
-// socket; MAVLink or J1939 next) is an Output, and the I/O thread drives a list of them
-// without knowing any by name (daemon/attituded/output_registry.cpp builds the list
-// from the config).
+// socket, MAVLink, J1939) is an Output, and the I/O thread drives a list of them
+// without knowing any by name. Each output has an OutputEntry (below) that parses its
+// own config section and builds it; output_registry.cpp lists the entries.
 //
 // The I/O loop, per wake-up:
 //   deliver_samples(ring, outputs)      every published snapshot, in seq order, to each,
@@ -13,6 +13,7 @@
 //                                       any output wants (samples_until_due)
 // An output never blocks and never throws out of these calls; faults are counted in
 // its stats_json().
+#include <any>
 #include <functional>
 #include <memory>
 #include <string>
@@ -20,7 +21,12 @@
 #include <vector>
 
 #include "json_encode.hpp"
+#include "section_configs.hpp"
 #include "snapshot.hpp"
+
+namespace att {
+class TomlSection;
+}
 
 namespace att::io {
 
@@ -36,6 +42,7 @@ struct ReloadResult {
 struct OutputEnv {
   double loop_rate_hz = 200.0;           // rate of on_sample calls ([loop] rate_hz), Hz
   LogFn log;                             // warnings, to the journal; may be empty
+  LogFn info;                            // start-up lines, to the journal; may be empty
   std::function<ReloadResult()> reload;  // a client's "reload", for outputs taking commands
   std::function<std::string()> config;   // a client's "config": the CONFIG line
 };
@@ -70,6 +77,26 @@ class Output {
   // Stops: closes its fds, removes files it created. Idempotent; the destructor does it too.
   virtual void shutdown() = 0;
 };
+
+// An output in the registry (output_registry.cpp), as a sensor driver is in
+// drivers/registry.hpp: it reads its own config section into its own params and builds
+// itself from them; nothing else names its params.
+struct OutputEntry {
+  std::string_view name;            // its config section [name], its STATS section, name()
+  bool enabled_by_default = false;  // [name] enabled when the file leaves it out
+  // Reads the section's keys (all but `enabled`, which the config reads first) into the
+  // output's params. Errors go to the section; the params returned hold the defaults
+  // for what is absent or wrong.
+  std::any (*parse)(TomlSection& section) = nullptr;
+  // Builds the output from its params (params.get<P>(name)); null with *error saying
+  // why it cannot start.
+  std::unique_ptr<Output> (*make)(const SectionConfigs& params, const OutputEnv& env,
+                                  std::string* error) = nullptr;
+};
+
+// interface: a network interface name as the kernel takes it (IFNAMSIZ 16 with the
+// terminator), for the outputs on one ([can], [j1939]).
+void read_interface(TomlSection& s, std::string* interface);
 
 using Outputs = std::vector<std::unique_ptr<Output>>;
 using SnapshotRing = SpscRing<AttitudeSnapshot, kSnapshotRingCapacity>;

@@ -8,6 +8,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <systemd/sd-daemon.h>
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -19,6 +20,7 @@
 
 #include "drivers/sensor_flags.hpp"
 #include "rate_gate.hpp"
+#include "toml_reader.hpp"
 
 namespace att::io {
 
@@ -601,6 +603,44 @@ SocketServer::Client* SocketServer::find_client(int fd) {
     if (c->fd == fd) return c.get();
   }
   return nullptr;
+}
+
+SocketServerParams parse_socket_section(TomlSection& s) {
+  SocketServerParams c;
+  if (s.get_string("path", &c.path)) {
+    // sun_path holds 108 bytes including the terminator.
+    if (c.path.size() < 2 || c.path.size() > 107 || c.path[0] != '/' ||
+        c.path.find('\0') != std::string::npos)
+      s.error(s.node("path"), "path", "must be an absolute path of 2 to 107 characters");
+  }
+  get_int_as(s, "mode", 0, 0777, &c.mode);
+  get_int_as(s, "max_clients", 1, 1024, &c.max_clients);
+  get_int_as(s, "max_clients_per_user", 1, 1024, &c.max_clients_per_user);
+  s.get_double("idle_timeout_s", 0.0, 86400.0, &c.idle_timeout_s);
+  get_int_as(s, "send_buffer_bytes", 4096, 16 * 1024 * 1024, &c.send_buffer_bytes);
+  return c;
+}
+
+std::unique_ptr<Output> make_socket_server(const SocketServerParams& config, const OutputEnv& env,
+                                           std::string* error) {
+  SocketServerParams params = config;
+  params.loop_rate_hz = env.loop_rate_hz;
+  SocketServerCallbacks callbacks{env.reload, env.log, env.config};
+  std::unique_ptr<SocketServer> server;
+  const bool activated = sd_listen_fds(1) >= 1;  // 1: unsets LISTEN_FDS, ask once
+  if (activated) {
+    server = std::make_unique<SocketServer>(SD_LISTEN_FDS_START, params, std::move(callbacks));
+    if (env.info)
+      env.info("socket: activated by systemd (fd " + std::to_string(SD_LISTEN_FDS_START) + ")");
+  } else {
+    server = std::make_unique<SocketServer>(params, std::move(callbacks));
+  }
+  if (!server->ok()) {
+    *error = server->error();
+    return nullptr;
+  }
+  if (!activated && env.info) env.info("socket: " + params.path);  // listening
+  return server;
 }
 
 }  // namespace att::io

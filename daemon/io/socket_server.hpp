@@ -189,4 +189,16 @@ class SocketServer final : public Output {
   SocketServerCounters counters_;
 };
 
+// [socket] in the output registry: its keys (path, mode, max_clients,
+// max_clients_per_user, idle_timeout_s, send_buffer_bytes) and the server built from
+// them. Under systemd socket activation the listening socket is systemd's (LISTEN_FDS).
+SocketServerParams parse_socket_section(TomlSection& section);
+std::unique_ptr<Output> make_socket_server(const SocketServerParams& params, const OutputEnv& env,
+                                           std::string* error);
+inline constexpr OutputEntry kSocketOutput = {
+    "socket", true, [](TomlSection& s) { return std::any(parse_socket_section(s)); },
+    [](const SectionConfigs& c, const OutputEnv& env, std::string* error) {
+      return make_socket_server(c.get<SocketServerParams>("socket"), env, error);
+    }};
+
 }  // namespace att::io

@@ -56,5 +56,5 @@ gtest_discover_tests(test_rt_loop DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "daemon
 
 # The output registry: the config picks the outputs, built from one table.
 add_executable(test_output_registry test_output_registry.cpp)
-target_link_libraries(test_output_registry PRIVATE att_daemon GTest::gtest_main att_warnings)
+target_link_libraries(test_output_registry PRIVATE att_config GTest::gtest_main att_warnings)
 gtest_discover_tests(test_output_registry DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "daemon;unit")

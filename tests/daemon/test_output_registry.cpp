@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// The output registry (daemon/attituded/output_registry.hpp): the config decides which
-// outputs run, each is built under the name it reports, a failing one names itself, and
-// the builder runs any table, so an output it has never heard of (a fake here) is built
+// The output registry (daemon/io/output_registry.hpp): the config decides which outputs
+// run, each is built under the name it reports, a failing one names itself, and the
+// builder runs any table, so an output it has never heard of (a fake here) is built
 // and driven the same way.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -13,8 +13,10 @@
 #include <string>
 #include <vector>
 
+#include "can_sender.hpp"
 #include "config.hpp"
 #include "output_registry.hpp"
+#include "socket_server.hpp"
 
 namespace att {
 namespace {
@@ -31,17 +33,22 @@ class OutputRegistryTest : public ::testing::Test {
     char tmpl[] = "/tmp/att_registry_test_XXXXXX";
     ASSERT_NE(::mkdtemp(tmpl), nullptr);
     dir_ = tmpl;
-    cfg_.socket.params.path = dir_ + "/attituded.sock";
-    cfg_.can.params.interface = "attcan-none";
+    socket().path = dir_ + "/attituded.sock";
+    cfg_.outputs.params.edit<io::CanSenderParams>("can").interface = "attcan-none";
   }
   void TearDown() override {
     outputs_.clear();
-    ::unlink(cfg_.socket.params.path.c_str());
+    ::unlink(socket().path.c_str());
     ::rmdir(dir_.c_str());
   }
 
+  io::SocketServerParams& socket() {
+    return cfg_.outputs.params.edit<io::SocketServerParams>("socket");
+  }
+  void enable(std::string_view name, bool on) { cfg_.outputs.set_enabled(name, on); }
+
   std::string dir_;
-  Config cfg_;
+  Config cfg_ = *parse_config("", "", nullptr);
   io::OutputEnv env_;
   io::Outputs outputs_;
   std::string error_;
@@ -49,47 +56,54 @@ class OutputRegistryTest : public ::testing::Test {
 
 TEST_F(OutputRegistryTest, NamesAreUniqueAndTheOutputsOwn) {
   std::set<std::string_view> seen;
-  for (const OutputEntry& e : output_registry()) EXPECT_TRUE(seen.insert(e.name).second) << e.name;
-  cfg_.mavlink.enabled = true;  // the outputs off by default; they open nothing until polled
-  cfg_.j1939.enabled = true;
-  ASSERT_TRUE(make_outputs(output_registry(), cfg_, env_, &outputs_, &error_)) << error_;
-  ASSERT_EQ(outputs_.size(), output_registry().size());
+  for (const io::OutputEntry& e : io::output_registry())
+    EXPECT_TRUE(seen.insert(e.name).second) << e.name;
+  enable("mavlink", true);  // the outputs off by default; they open nothing until polled
+  enable("j1939", true);
+  ASSERT_TRUE(make_outputs(io::output_registry(), cfg_.outputs, env_, &outputs_, &error_))
+      << error_;
+  ASSERT_EQ(outputs_.size(), io::output_registry().size());
   for (std::size_t i = 0; i < outputs_.size(); ++i)
-    EXPECT_EQ(outputs_[i]->name(), output_registry()[i].name);
+    EXPECT_EQ(outputs_[i]->name(), io::output_registry()[i].name);
 }
 
 TEST_F(OutputRegistryTest, TheConfigSwitchesEachOutput) {
-  cfg_.can.enabled = false;
-  cfg_.socket.enabled = false;
-  ASSERT_TRUE(make_outputs(output_registry(), cfg_, env_, &outputs_, &error_)) << error_;
+  enable("can", false);
+  enable("socket", false);
+  ASSERT_TRUE(make_outputs(io::output_registry(), cfg_.outputs, env_, &outputs_, &error_))
+      << error_;
   EXPECT_TRUE(outputs_.empty());
-  cfg_.can.enabled = true;
-  ASSERT_TRUE(make_outputs(output_registry(), cfg_, env_, &outputs_, &error_)) << error_;
+  enable("can", true);
+  ASSERT_TRUE(make_outputs(io::output_registry(), cfg_.outputs, env_, &outputs_, &error_))
+      << error_;
   EXPECT_EQ(names_of(outputs_), std::vector<std::string>{"can"});
   outputs_.clear();
-  cfg_.can.enabled = false;
-  cfg_.socket.enabled = true;
-  ASSERT_TRUE(make_outputs(output_registry(), cfg_, env_, &outputs_, &error_)) << error_;
+  enable("can", false);
+  enable("socket", true);
+  ASSERT_TRUE(make_outputs(io::output_registry(), cfg_.outputs, env_, &outputs_, &error_))
+      << error_;
   EXPECT_EQ(names_of(outputs_), std::vector<std::string>{"socket"});
   EXPECT_GE(outputs_[0]->poll_fd(), 0);  // the I/O loop's epoll watches it
-  EXPECT_EQ(::access(cfg_.socket.params.path.c_str(), F_OK), 0);
+  EXPECT_EQ(::access(socket().path.c_str(), F_OK), 0);
   outputs_[0]->shutdown();
-  EXPECT_NE(::access(cfg_.socket.params.path.c_str(), F_OK), 0) << "shutdown removes the file";
+  EXPECT_NE(::access(socket().path.c_str(), F_OK), 0) << "shutdown removes the file";
   outputs_.clear();
-  cfg_.socket.enabled = false;
-  cfg_.mavlink.enabled = true;
-  ASSERT_TRUE(make_outputs(output_registry(), cfg_, env_, &outputs_, &error_)) << error_;
+  enable("socket", false);
+  enable("mavlink", true);
+  ASSERT_TRUE(make_outputs(io::output_registry(), cfg_.outputs, env_, &outputs_, &error_))
+      << error_;
   EXPECT_EQ(names_of(outputs_), std::vector<std::string>{"mavlink"});
   outputs_.clear();
-  cfg_.mavlink.enabled = false;
-  cfg_.j1939.enabled = true;
-  ASSERT_TRUE(make_outputs(output_registry(), cfg_, env_, &outputs_, &error_)) << error_;
+  enable("mavlink", false);
+  enable("j1939", true);
+  ASSERT_TRUE(make_outputs(io::output_registry(), cfg_.outputs, env_, &outputs_, &error_))
+      << error_;
   EXPECT_EQ(names_of(outputs_), std::vector<std::string>{"j1939"});
 }
 
 TEST_F(OutputRegistryTest, AnOutputThatCannotStartNamesItself) {
-  cfg_.socket.params.path = dir_ + "/no/such/dir/attituded.sock";
-  EXPECT_FALSE(make_outputs(output_registry(), cfg_, env_, &outputs_, &error_));
+  socket().path = dir_ + "/no/such/dir/attituded.sock";
+  EXPECT_FALSE(make_outputs(io::output_registry(), cfg_.outputs, env_, &outputs_, &error_));
   EXPECT_EQ(error_.rfind("socket: ", 0), 0u) << error_;
 }
 
@@ -106,17 +120,15 @@ class Counting final : public io::Output {
 };
 
 TEST_F(OutputRegistryTest, AnyTableIsBuiltTheSameWay) {
-  static constexpr OutputEntry kTable[] = {
-      {"counting", [](const Config& c) { return c.loop.rate_hz > 100.0; },
-       [](const Config&, const io::OutputEnv&, std::string*) -> std::unique_ptr<io::Output> {
-         return std::make_unique<Counting>();
-       }},
+  static constexpr io::OutputEntry kTable[] = {
+      {"counting", false, [](TomlSection&) { return std::any(); },
+       [](const SectionConfigs&, const io::OutputEnv&,
+          std::string*) -> std::unique_ptr<io::Output> { return std::make_unique<Counting>(); }},
   };
-  cfg_.loop.rate_hz = 50.0;
-  ASSERT_TRUE(make_outputs(kTable, cfg_, env_, &outputs_, &error_));
+  ASSERT_TRUE(io::make_outputs(kTable, cfg_.outputs, env_, &outputs_, &error_));
   EXPECT_TRUE(outputs_.empty());
-  cfg_.loop.rate_hz = 200.0;
-  ASSERT_TRUE(make_outputs(kTable, cfg_, env_, &outputs_, &error_));
+  enable("counting", true);
+  ASSERT_TRUE(io::make_outputs(kTable, cfg_.outputs, env_, &outputs_, &error_));
   ASSERT_EQ(names_of(outputs_), std::vector<std::string>{"counting"});
   EXPECT_EQ(io::earliest_output_due_s(outputs_), 42.0);
   io::AttitudeSnapshot s;
