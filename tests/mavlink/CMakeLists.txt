@@ -8,7 +8,7 @@ add_test(NAME mavlink_decode_node
 set_tests_properties(mavlink_decode_node PROPERTIES LABELS "mavlink;io" SKIP_RETURN_CODE 77
   TIMEOUT 300)
 
-add_executable(test_mavlink test_mavlink_codec.cpp test_mavlink_sender.cpp)
+add_executable(test_mavlink test_mavlink_codec.cpp test_mavlink_sender.cpp test_mavlink_values.cpp)
 target_link_libraries(test_mavlink PRIVATE att_io att_test_support GTest::gtest_main att_warnings)
 gtest_discover_tests(test_mavlink DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "mavlink;io")
 

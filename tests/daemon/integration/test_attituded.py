@@ -445,6 +445,21 @@ class Magnetometer(DaemonTest):
         a = d.attitude()
         self.assertAlmostEqual(a["yaw"], 0.0, delta=heading_tol_deg(a["roll"], a["pitch"]))
 
+    def test_an_asymmetric_mag_rotation_is_undone_before_the_heading(self):
+        # The magnetometer mounted on the board turned by R = roll90_yaw90 (mag chip ->
+        # MPU-6050 chip, a rotation that is not its own inverse: R^2 != I): the
+        # simulated chip senses R^T B_chip, the daemon turns it back
+        # with R. The heading is the scenario's geometry again, -8 deg (magnetic north
+        # 8 deg east of the nose); R^T applied instead gives R^-2 B_chip, a field turned
+        # by 180 deg about an axis of the board, whose heading is off by far more.
+        mag = MAG_SIM.replace('driver = "sim"\n', 'driver = "sim"\nrotation = "roll90_yaw90"\n')
+        d = self.start(sim='scenario = "rest"\nroll_deg = 10.0\npitch_deg = -5.0\nseed_bias = false',
+                       socket_extra=mag)
+        time.sleep(1.0)
+        a = d.attitude()
+        self.assertNotIn("yaw_unreferenced", a["flags"])
+        self.assertAlmostEqual(a["yaw"], -8.0, delta=heading_tol_deg(a["roll"] - 10.0, a["pitch"] + 5.0))
+
     def test_a_disturbance_is_flagged_and_bridged_by_the_gyro(self):
         # The first reference is learned at rest from 5 s of a steady field
         # (mag_first_at_rest); from 6.5 s to 9.5 s a magnet adds 40 µT east: the norm
