@@ -54,14 +54,16 @@ TEST(AccelCalFile, GyroOnlyAndBothAreValid) {
 TEST(AccelCalFile, MatrixFormAndRoundTrip) {
   std::string err;
   auto cal = parse_tempcal(
-      "[accel]\noffset = [0.01, 0, -0.02]\nmatrix = [[1.01, 0.002, 0], [0.002, 0.99, 0], [0, 0, "
-      "1]]\n",
+      "[accel]\noffset = [0.01, 0, -0.02]\nmatrix = [[1.01, 0.002, -0.004], [0.003, 0.99, "
+      "0.001], [-0.006, 0.005, 1]]\n",
       "cal.toml", &err);
   ASSERT_TRUE(cal) << err;
   ASSERT_TRUE(cal->accel && cal->accel->matrix);
-  EXPECT_DOUBLE_EQ((*cal->accel->matrix)(0, 1), 0.002);
-  EXPECT_DOUBLE_EQ((*cal->accel->matrix)(1, 1), 0.99);
-  EXPECT_DOUBLE_EQ((*cal->accel->matrix)(2, 2), 1.0);
+  // Rows as written, every entry distinct: a transposed or reordered read fails.
+  const double rows[3][3] = {{1.01, 0.002, -0.004}, {0.003, 0.99, 0.001}, {-0.006, 0.005, 1.0}};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      EXPECT_DOUBLE_EQ((*cal->accel->matrix)(r, c), rows[r][c]) << r << "," << c;
   // format_tempcal writes back the same numbers, bit for bit, with the gyro tables.
   cal->gyro[2] = AxisTempcal{{0.5, -0.001}, 10.0, 40.0};
   const auto back = parse_tempcal(format_tempcal(*cal, "test"), "back.toml", &err);
