@@ -29,6 +29,10 @@ std::string parse_field(std::string field, int i, double* v, bool* empty) {
   if (stop == s || *stop != '\0' || errno == ERANGE)
     return name + " (\"" + field + "\") is not a number";
   if (!std::isfinite(*v)) return name + " is not finite";
+  // strtod also reads hex ("0x10" is 16) and "inf"/"nan" (not finite, above): only decimal digits,
+  // a sign, a point and an exponent are a number here.
+  if (std::strspn(s, "0123456789+-.eE") != std::strlen(s))
+    return name + " (\"" + field + "\") is not a decimal number";
   return {};
 }
 
@@ -88,6 +92,20 @@ std::string RawCsvReader::implausible(const ImuSample& s, const std::optional<Ma
                     kColumns[4 + i], s.gyro_dps[i], kMaxPlausibleGyro_dps);
       return buf;
     }
+  for (int i = 0; i < 3; ++i)
+    if (std::fabs(s.accel_g[i]) > kMaxPlausibleAccel_g) {
+      std::snprintf(buf, sizeof buf,
+                    "%s %.6g is beyond +-%.0f g (twice the largest accel full scale)",
+                    kColumns[1 + i], s.accel_g[i], kMaxPlausibleAccel_g);
+      return buf;
+    }
+  if (s.temp_c < kMinPlausibleTemp_c || s.temp_c > kMaxPlausibleTemp_c) {
+    std::snprintf(buf, sizeof buf,
+                  "temp_c %.6g is outside %.0f .. %.0f degC (the chip's range, -40 .. 85, with a "
+                  "margin)",
+                  s.temp_c, kMinPlausibleTemp_c, kMaxPlausibleTemp_c);
+    return buf;
+  }
   for (int i = 0; m && i < 3; ++i)
     if (std::fabs(m->field_uT[i]) > kMaxPlausibleMag_uT) {
       std::snprintf(buf, sizeof buf,

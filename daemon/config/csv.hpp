@@ -13,10 +13,11 @@
 
 namespace att {
 
-// Rows are errors naming the line when a field is not a finite number, when t_s does not
-// increase (a row out of order or duplicated), when a gyro axis reads beyond
-// kMaxPlausibleGyro_dps, when only some of the mag cells are empty, or when a mag axis
-// reads beyond kMaxPlausibleMag_uT.
+// Rows are errors naming the line when a field is not a finite decimal number (no hex),
+// when t_s does not increase (a row out of order or duplicated), when a gyro axis reads
+// beyond kMaxPlausibleGyro_dps, an accel axis beyond kMaxPlausibleAccel_g, temp_c outside
+// kMinPlausibleTemp_c .. kMaxPlausibleTemp_c, when only some of the mag cells are empty, or when a
+// mag axis reads beyond kMaxPlausibleMag_uT.
 class RawCsvReader {
  public:
   // `name` is used in errors ("file:line: ..."). Reads from `in` (not owned).
@@ -54,6 +55,13 @@ std::string parse_raw_csv_row(std::string_view row, bool mag_columns, ImuSample*
 // Twice the largest MPU-6050 gyro full scale (2000 deg/s): no chip reading, and no
 // plausible recording, goes beyond it.
 inline constexpr double kMaxPlausibleGyro_dps = 4000.0;
+// Twice the MPU-6050's largest accel full scale (+-16 g), per axis.
+inline constexpr double kMaxPlausibleAccel_g = 32.0;
+// The chip's temperature sensor and operating range is -40 .. 85 degC (PS-MPU-6000A-00
+// 6.1, 6.4); 10 degC below for the sensor's offset, 15 above for the die's self-heating
+// over the ambient too. Outside that, no chip reading and no plausible recording.
+inline constexpr double kMinPlausibleTemp_c = -50.0;
+inline constexpr double kMaxPlausibleTemp_c = 100.0;
 // Twice the field range of the HMC5883L and QMC5883L (+-8 G = 800 µT), per axis.
 inline constexpr double kMaxPlausibleMag_uT = 1600.0;
 inline constexpr const char* kRawCsvHeader = "t_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps,temp_c";

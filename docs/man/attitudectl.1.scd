@@ -454,10 +454,12 @@ MPU-6050 chip frame, after *mag.rotation* and before the *[mag]* calibration, µ
 three cells are empty on a row without a mag sample, as the magnetometer samples
 slower than the IMU); output *t_s,roll_deg,pitch_deg,yaw_deg,flags,...*, one row per
 accepted sample. A malformed row is an error naming the file, line and column, and no
-output file is written: a field that is not a finite number, a *t_s* not after the
-previous row's (out of order or duplicated), a gyro axis beyond ±4000 °/s (twice the
-largest full scale), only some of the three mag cells empty, or a mag axis beyond
-±1600 µT (twice the magnetometers' ±8 G range). A file with no sample is an error too. An output (or *--plot*) that is one of
+output file is written: a field that is not a finite decimal number (no hex such as
+0x10), a *t_s* not after the previous row's (out of order or duplicated), a gyro axis
+beyond ±4000 °/s (twice the largest full scale), an accel axis beyond ±32 g (twice the
+±16 g full scale), a *temp_c* outside −50 .. 100 °C (the chip's −40 .. 85 °C with a
+margin), only some of the three mag cells empty, or a mag axis beyond ±1600 µT (twice
+the magnetometers' ±8 G range). A file with no sample is an error too. An output (or *--plot*) that is one of
 the inputs (the recording, the config, its tempcal file), by whatever path or link, is
 refused (exit 2), as it is by *fit*.
 

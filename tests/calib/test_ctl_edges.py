@@ -62,6 +62,21 @@ class Options:
                 self.assertEqual(r.returncode, 2, r.stderr)
                 self.assertNotIn("is attituded running", r.stderr)  # refused before connecting
 
+    def test_a_rate_that_is_not_a_number_in_range_is_bad_usage(self):
+        # nan passes every comparison's negation: it must be refused as usage (exit 2),
+        # before connecting, and a word named as what it is.
+        for args in (["watch", "--rate", "nan"], ["raw", "-r", "inf"], ["watch", "-r", "abc"],
+                     ["watch", "-r", "0.05"], ["record", "-o", "x.csv", "--rate", "nan"],
+                     ["calibrate", "-o", "t.toml", "--rate", "-nan"]):
+            with self.subTest(args=args):
+                r = ctl(*args)
+                self.assertEqual(r.returncode, 2, r.stderr)
+                self.assertNotIn("is attituded running", r.stderr)
+                self.assertIn("must be a number from 0.1 to 1000, got '%s'" % args[-1]
+                              if args[-1] != "0.05" else "must be from 0.1 to 1000, got '0.05'",
+                              r.stderr)
+                self.assertNotIn("0.100000", r.stderr)
+
     def test_every_client_subcommand_lists_the_global_options(self):
         for sub in ("get", "stats", "reload", "watch", "raw", "record", "calibrate"):
             with self.subTest(sub=sub):

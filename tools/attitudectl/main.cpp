@@ -2,6 +2,8 @@
 // attitudectl: talk to attituded, and run its pipeline offline.
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <iostream>
 
@@ -28,6 +30,22 @@ const CLI::Validator& positive() {
       },
       "> 0");
   return v;
+}
+
+// A finite number in [lo, hi]: CLI::Range lets NaN through (every comparison with it is
+// false) and says "Value abc not in range 0.100000 to 1000.000000" of a word.
+CLI::Validator finite_range(double lo, double hi) {
+  char range[64];
+  std::snprintf(range, sizeof range, "%g to %g", lo, hi);
+  const std::string text = range;
+  return CLI::Validator(
+      [lo, hi, text](const std::string& s) {
+        double x = 0.0;
+        const bool number = CLI::detail::lexical_cast(s, x) && std::isfinite(x);
+        if (number && x >= lo && x <= hi) return std::string();
+        return (number ? "must be from " : "must be a number from ") + text + ", got '" + s + "'";
+      },
+      "[" + text + "]");
 }
 
 // --socket (and --json where a command prints the daemon's lines) on the top level and on
@@ -82,7 +100,7 @@ int main(int argc, char** argv) {
   for (auto [sub, opt] : {std::pair{watch, &watch_opt}, std::pair{raw, &raw_opt}}) {
     sub->add_option("--rate,-r", opt->rate_hz, "messages per second (up to the loop rate)")
         ->capture_default_str()
-        ->check(CLI::Range(0.1, 1000.0));
+        ->check(finite_range(0.1, 1000.0));
     sub->add_option("--count,-n", opt->count, "stop after N messages (N > 0)")->check(positive());
     sub->add_option("--duration,-d", opt->duration_s, "stop after S seconds (S > 0)")
         ->check(positive());
@@ -95,7 +113,7 @@ int main(int argc, char** argv) {
   rec->add_option("--duration,-d", record.duration_s, "stop after S seconds (default: Ctrl-C)")
       ->check(positive());
   rec->add_option("--rate,-r", record.rate_hz, "samples per second (default: every sample)")
-      ->check(CLI::Range(0.1, 1000.0));
+      ->check(finite_range(0.1, 1000.0));
 
   att::ctl::CalibrateOptions calibrate;
   att::ctl::FitOptions fit;
@@ -119,7 +137,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(positive());
   cal->add_option("--rate,-r", calibrate.rate_hz, "samples per second (default: every sample)")
-      ->check(CLI::Range(0.1, 1000.0));
+      ->check(finite_range(0.1, 1000.0));
   cal->add_flag("--reload", calibrate.reload, "ask the daemon to load the new file");
   fit_cmd->add_option("--input,-i", fit.input, "raw CSV (t_s,ax_g,...,temp_c), - for stdin")
       ->required();
@@ -164,7 +182,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(positive());
   acal->add_option("--rate,-r", accel_cal.rate_hz, "samples per second (default: every sample)")
-      ->check(CLI::Range(0.1, 1000.0));
+      ->check(finite_range(0.1, 1000.0));
   acal->add_flag("--reload", accel_cal.reload, "ask the daemon to load the new file");
 
   att::ctl::MagFitOptions mag_fit;
