@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "ifname.hpp"
 #include "text_file.hpp"
 #include "toml_reader.hpp"
 
@@ -189,11 +190,11 @@ void read_tempcal(TomlSection s, TempcalConfig* c) {
   s.finish();
 }
 
-// A network interface name, as the kernel takes it (IFNAMSIZ 16 with the terminator).
+// A network interface name, as the kernel takes it (io::interface_name_error).
 void read_interface(TomlSection& s, std::string* interface) {
-  if (s.get_string("interface", interface) &&
-      (interface->empty() || interface->size() >= 16 || interface->find('/') != std::string::npos))
-    s.error(s.node("interface"), "interface", "must be a network interface name (1-15 chars)");
+  if (!s.get_string("interface", interface)) return;
+  if (const std::string why = io::interface_name_error(*interface); !why.empty())
+    s.error(s.node("interface"), "interface", why);
 }
 
 void read_can(TomlSection s, OutputConfig<io::CanSenderParams>* out) {

@@ -2,16 +2,19 @@
 #include "mavlink_sender.hpp"
 
 #include <arpa/inet.h>
+#include <net/if.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
 #include "flag_names.hpp"
+#include "ifname.hpp"
 #include "json_encode.hpp"
 
 namespace att::io {
@@ -21,12 +24,17 @@ constexpr double kDegToRad = M_PI / 180.0;
 constexpr double kStandardGravity_m_s2 = 9.80665;  // g0, to turn g into m/s^2
 constexpr std::uint32_t kImuSensors = mavlink::kSensor3dGyro | mavlink::kSensor3dAccel;
 
-// Sockaddr of a numeric target; false with *error on anything else.
+// Sockaddr of a numeric target, "a.b.c.d:port" or "[v6-address]:port" with an optional
+// scope on the v6 address ("[fe80::1%eth0]:port", a link-local address needs one); false
+// with *error on anything else. The port is 1..65535 in decimal digits alone (no sign,
+// no space). resolve_scope: turn the scope's interface name into its index now (an
+// interface that does not exist yet is no error in the config, only when opening).
 bool to_sockaddr(const std::string& target, sockaddr_storage* ss, socklen_t* len,
-                 std::string* error) {
+                 std::string* error, bool resolve_scope) {
   std::string host;
   std::string port;
-  if (!target.empty() && target.front() == '[') {
+  const bool bracketed = !target.empty() && target.front() == '[';
+  if (bracketed) {
     const auto close = target.find(']');
     if (close == std::string::npos || close + 1 >= target.size() || target[close + 1] != ':') {
       *error = "expected \"[v6-address]:port\"";
@@ -43,29 +51,56 @@ bool to_sockaddr(const std::string& target, sockaddr_storage* ss, socklen_t* len
     host = target.substr(0, colon);
     port = target.substr(colon + 1);
   }
-  char* end = nullptr;
-  const long p = std::strtol(port.c_str(), &end, 10);
-  if (port.empty() || *end != '\0' || p < 1 || p > 65535) {
-    *error = "port '" + port + "' is not 1..65535";
+  const bool digits = !port.empty() && port.size() <= 5 &&
+                      port.find_first_not_of("0123456789") == std::string::npos;
+  const long p = digits ? std::strtol(port.c_str(), nullptr, 10) : 0;
+  if (p < 1 || p > 65535) {
+    *error = "port '" + port + "' is not 1..65535 (decimal digits only)";
     return false;
   }
   std::memset(ss, 0, sizeof *ss);
   auto* v4 = reinterpret_cast<sockaddr_in*>(ss);
   auto* v6 = reinterpret_cast<sockaddr_in6*>(ss);
-  if (inet_pton(AF_INET, host.c_str(), &v4->sin_addr) == 1) {
+  if (!bracketed) {
+    if (inet_pton(AF_INET, host.c_str(), &v4->sin_addr) != 1) {
+      *error = "host '" + host + "' is not a numeric IPv4 address (no DNS lookups; IPv6 goes " +
+               "in brackets)";
+      return false;
+    }
     v4->sin_family = AF_INET;
     v4->sin_port = htons(static_cast<std::uint16_t>(p));
     *len = sizeof *v4;
     return true;
   }
-  if (inet_pton(AF_INET6, host.c_str(), &v6->sin6_addr) == 1) {
-    v6->sin6_family = AF_INET6;
-    v6->sin6_port = htons(static_cast<std::uint16_t>(p));
-    *len = sizeof *v6;
-    return true;
+  const auto percent = host.find('%');
+  const std::string address = host.substr(0, percent);
+  if (inet_pton(AF_INET6, address.c_str(), &v6->sin6_addr) != 1) {
+    *error = "host '" + address + "' is not a numeric IPv6 address (an IPv4 one goes without " +
+             "brackets; no DNS lookups)";
+    return false;
   }
-  *error = "host '" + host + "' is not a numeric IPv4 or IPv6 address (no DNS lookups)";
-  return false;
+  if (percent != std::string::npos) {
+    const std::string scope = host.substr(percent + 1);
+    if (const std::string why = interface_name_error(scope); !why.empty()) {
+      *error = "scope '" + scope + "': " + why;
+      return false;
+    }
+    if (resolve_scope) {
+      v6->sin6_scope_id = if_nametoindex(scope.c_str());
+      if (v6->sin6_scope_id == 0) {
+        *error = "scope '" + scope + "': " + errno_text(errno);
+        return false;
+      }
+    }
+  } else if (IN6_IS_ADDR_LINKLOCAL(&v6->sin6_addr)) {
+    *error = "link-local address '" + address + "' needs its interface: \"[" + address +
+             "%eth0]:" + port + "\"";
+    return false;
+  }
+  v6->sin6_family = AF_INET6;
+  v6->sin6_port = htons(static_cast<std::uint16_t>(p));
+  *len = sizeof *v6;
+  return true;
 }
 
 class LinuxUdpSocketOps final : public UdpSocketOps {
@@ -74,7 +109,8 @@ class LinuxUdpSocketOps final : public UdpSocketOps {
     sockaddr_storage ss{};
     socklen_t len = 0;
     std::string error;
-    if (!to_sockaddr(target, &ss, &len, &error)) return -EINVAL;
+    errno = 0;  // if_nametoindex's ENODEV: the scope's interface is not there (yet)
+    if (!to_sockaddr(target, &ss, &len, &error, true)) return errno == ENODEV ? -ENODEV : -EINVAL;
     const int fd = ::socket(ss.ss_family, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
     if (fd < 0) return -errno;
     // Connected: the kernel reports ICMP port unreachable as ECONNREFUSED on a later send.
@@ -102,7 +138,7 @@ std::uint32_t time_boot_ms(double t_s) {
 bool parse_udp_target(const std::string& target, std::string* error) {
   sockaddr_storage ss{};
   socklen_t len = 0;
-  return to_sockaddr(target, &ss, &len, error);
+  return to_sockaddr(target, &ss, &len, error, false);
 }
 
 UdpSocketOps& linux_udp_socket_ops() {
@@ -149,9 +185,11 @@ void MavlinkSender::poll(double now_s) {
     } else {
       ++counters_.open_failures;
       counters_.last_errno = -fd;
-      if (reopen_.failed() && log_)
-        log_("mavlink: socket to " + params_.target + ": " + errno_text(-fd) + "; retrying every " +
-             std::to_string(params_.retry_interval_s) + " s");
+      if (reopen_.failed() && log_) {
+        char retry[48];
+        std::snprintf(retry, sizeof retry, "; retrying every %g s", params_.retry_interval_s);
+        log_("mavlink: socket to " + params_.target + ": " + errno_text(-fd) + retry);
+      }
     }
   }
   if (heartbeat_period_s_ > 0.0 && now_s >= next_heartbeat_s_) {

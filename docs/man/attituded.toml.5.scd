@@ -589,7 +589,8 @@ other fits keep it.
 	Send the CAN frames.
 
 *interface* = "can0"
-	SocketCAN interface; retried while it is missing or down.
+	SocketCAN interface; retried while it is missing or down. A name as the kernel
+	takes it: 1 to 15 bytes, not "." or "..", no "/", ":", white space or NUL.
 
 *base_id* = 0x100
 	11-bit identifiers: ATTITUDE = base_id, RATES = base_id + 1, ACCEL_TEMP =
@@ -651,8 +652,10 @@ as MAVLink's own.
 	the target (README, "MAVLink").
 
 *target* = "127.0.0.1:14550"
-	Numeric "a.b.c.d:port" or "[v6-address]:port"; no host names (no DNS lookups on
-	the I/O thread). A target nobody listens on is counted (STATS mavlink.refused).
+	Numeric "a.b.c.d:port" or "[v6-address]:port", the port in decimal digits
+	(1..65535, no sign or space); a link-local IPv6 address takes its interface as the
+	scope, "[fe80::1%eth0]:14550" (by name or index). No host names (no DNS lookups on
+	the I/O thread), no IPv4 address in brackets. A target nobody listens on is counted (STATS mavlink.refused).
 
 *system_id* = 1
 	MAVLink system id: the vehicle's.
@@ -687,7 +690,7 @@ from an address claimed per J1939-81.
 	Send J1939.
 
 *interface* = "can0"
-	The CAN interface (1-15 characters).
+	The CAN interface, a name as for *[can]* *interface*.
 
 *address* = 226
 	Preferred source address, 0 to 253 (226 = 0xE2). Claimed at start with Address

@@ -49,9 +49,10 @@ int run_record(const ClientOptions& c, const RecordOptions& o) {
   std::fprintf(f, "%s\n", with_mag ? kRawCsvMagHeader : kRawCsvHeader);
 
   const bool tty = isatty(STDERR_FILENO) == 1;
-  std::cerr << "recording RAW at "
-            << (raw.rate_hz() > 0 ? std::to_string(raw.rate_hz()) + " Hz" : "every sample")
-            << " to " << o.output << (o.duration_s > 0 ? "" : "; Ctrl-C stops") << "\n";
+  char rate[48] = "every sample";
+  if (raw.rate_hz() > 0) std::snprintf(rate, sizeof rate, "%g Hz", raw.rate_hz());
+  std::cerr << "recording RAW at " << rate << " to " << o.output
+            << (o.duration_s > 0 ? "" : "; Ctrl-C stops") << "\n";
   const double t0 = monotonic_s();
   double last_print = -1e9, temp_min = INFINITY, temp_max = -INFINITY, temp = NAN;
   std::size_t n = 0;
