@@ -20,9 +20,9 @@ attitudectl - control attituded, and run its pipeline offline
 
 *attitudectl* *accel-fit* *--input* _CSV_ *--output* _TOML_ [*--gyro-std* _DPS_] [*--accel-std* _G_]
 
-*attitudectl* *mag-fit* *--input* _CSV_ *--output* _TOML_
+*attitudectl* *mag-fit* *--input* _CSV_ *--output* _TOML_ [*--any-field*]
 
-*attitudectl* [*--socket* _PATH_] *mag-calibrate* [*--output* _TOML_] [*--min-coverage* _F_] [*--timeout* _S_] [*--reload*]
+*attitudectl* [*--socket* _PATH_] *mag-calibrate* [*--output* _TOML_] [*--min-coverage* _F_] [*--timeout* _S_] [*--any-field*] [*--reload*]
 
 *attitudectl* [*--socket* _PATH_] *level* *--output* _TOML_ [*--duration* _S_] [*--gyro-std* _DPS_] [*--accel-std* _G_] [*--reload*]
 
@@ -361,7 +361,10 @@ naming the file (and the line for a malformed row): a malformed row (see *replay
 recording without the mag columns, fewer than 100 field samples, a field that does not
 vary in three dimensions, poor coverage, a quadric that is not an ellipsoid (not positive
 definite), an implausible result (see *attituded.toml*(5), *[mag]*), or a residual rms
-beyond 3 % of R (the field changed during the recording). An output that is the input
+beyond 3 % of R (the field changed during the recording), or a radius R outside 10 to
+140 µT (the Earth's field is 22 to 67 µT everywhere, by the World Magnetic Model: a
+recording in another unit, or near a magnet) unless *--any-field* says the field is not
+the Earth's. An output that is the input
 is refused (exit 2); an existing output that is not a valid calibration file is not
 overwritten.
 
@@ -370,6 +373,10 @@ overwritten.
 
 *-o*, *--output* _TOML_
 	The calibration file. Required.
+
+*--any-field*
+	The field is not the Earth's (Helmholtz coils, a shielded room): accept a radius
+	outside 10 to 140 µT.
 
 *-h*, *--help*
 	The subcommand's help.
@@ -393,6 +400,9 @@ daemon without a magnetometer, a fit *mag-fit* would refuse; exit 2 when there i
 
 *-o*, *--output* _TOML_
 	The calibration file. Default: the daemon's *[tempcal]* *file* (STATS tempcal.file).
+
+*--any-field*
+	As for *mag-fit*.
 
 *--min-coverage* _F_
 	Stop collecting at this fraction of the 100 cells covered, 0.35 to 1. Default: 0.8

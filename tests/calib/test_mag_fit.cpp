@@ -7,6 +7,7 @@
 // (sigma / R) sqrt(15 / N) (the mean of u_i^2 u_j^2 is 1/15); the tests allow five of them.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -208,6 +209,33 @@ TEST(MagFit, ImplausibleAndDisturbedRecordingsAreRefused) {
   EXPECT_NE(e.find("99 field samples, the fit needs at least 100"), std::string::npos) << e;
   e = refusal(std::vector<Vec3>(500, Vec3(20, 5, -40)));
   EXPECT_NE(e.find("does not vary in three dimensions"), std::string::npos) << e;
+}
+
+TEST(MagFit, AFieldFarFromTheEarthsIsRefusedUnlessTheUserSaysSo) {
+  // The Earth's total intensity is 22 to 67 uT (WMM); the fit accepts 10 to 140 uT. A
+  // 0.005 uT field (a recording in tesla read as uT, say) and a 300 uT one are refused,
+  // naming the radius; with any_field the same fits stand and find that radius.
+  for (const double r_uT : {0.005, 5.0, 300.0}) {
+    Truth t;
+    t.b *= std::min(1.0, r_uT / t.r_uT);  // a hard iron of the field's order
+    t.r_uT = r_uT;
+    const auto m = fields(t, directions(500, kAll), 0.0);
+    const std::string err = refusal(m);
+    EXPECT_NE(err.find("is not the Earth's"), std::string::npos) << r_uT << ": " << err;
+    MagFitParams p;
+    p.any_field = true;
+    std::string e;
+    const auto fit = fit_mag(m, p, &e);
+    ASSERT_TRUE(fit) << r_uT << ": " << e;
+    EXPECT_NEAR(*fit->cal.field_uT, r_uT, 1e-6 * r_uT);
+  }
+  for (const double r_uT : {10.5, 22.0, 67.0, 139.0}) {
+    Truth t;
+    t.r_uT = r_uT;
+    std::string e;
+    EXPECT_TRUE(fit_mag(fields(t, directions(500, kAll), 0.0), MagFitParams{}, &e))
+        << r_uT << ": " << e;
+  }
 }
 
 TEST(MagFit, CoverageCellsHaveNearlyEqualAreas) {

@@ -197,6 +197,11 @@ int main(int argc, char** argv) {
                    "calibration file (its [mag] section; the others kept), written atomically")
       ->required();
 
+  constexpr const char* kAnyField =
+      "the field is not the Earth's (a coil, a shielded room): accept a radius outside 10 to "
+      "140 uT";
+  mfit->add_flag("--any-field", mag_fit.params.any_field, kAnyField);
+
   att::ctl::MagCalibrateOptions mag_cal;
   auto* mcal = app.add_subcommand(
       "mag-calibrate",
@@ -216,6 +221,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(positive());
   mcal->add_flag("--reload", mag_cal.reload, "ask the daemon to load the new file");
+  mcal->add_flag("--any-field", mag_cal.params.any_field, kAnyField);
 
   att::ctl::LevelOptions level;
   auto* lvl = app.add_subcommand(

@@ -266,6 +266,15 @@ std::optional<MagFitResult> fit_mag(const std::vector<Vec3>& field_uT, const Mag
     *error = buf;
     return std::nullopt;
   }
+  if (!p.any_field && !(radius_uT >= p.field_min_uT && radius_uT <= p.field_max_uT)) {
+    std::snprintf(buf, sizeof buf,
+                  "the field radius %.3g uT is not the Earth's (22 to 67 uT; %g to %g "
+                  "accepted): a recording in another unit, near a magnet, or of a field that "
+                  "is not the Earth's (then say so with --any-field)",
+                  radius_uT, p.field_min_uT, p.field_max_uT);
+    *error = buf;
+    return std::nullopt;
+  }
   return fit;
 }
 

@@ -50,6 +50,13 @@ struct MagFitParams {
   // while the chips' noise (about 2 mG = 0.2 µT) is 0.4 %. More means the field changed
   // during the recording (a magnet, steel moving near) or the model does not fit.
   double residual_rel_max = 0.03;
+  // The field radius R the fit finds must be the Earth's: its total intensity is 22 to
+  // 67 µT over the surface (NOAA/BGS World Magnetic Model); half the least and twice the
+  // most leave room for a chip's gain and the site, and refuse what no place on Earth
+  // gives (a recording of a coil, of the wrong unit, of a chip that saturates). µT.
+  double field_min_uT = 10.0;
+  double field_max_uT = 140.0;
+  bool any_field = false;  // the user says the field is not the Earth's: no radius check
 };
 
 enum class MagModel { ellipsoid, sphere };
@@ -75,8 +82,8 @@ struct MagFitResult {
 // only, W = I) by linear least squares in 4 unknowns instead (sphere_reason says so).
 // Fails (nullopt, *error) with fewer than min_samples samples, a field that does not
 // vary in three dimensions, coverage below sphere_coverage_min, a quadric that is not an
-// ellipsoid, an implausible result (find_implausible_mag_cal) or a residual beyond
-// residual_rel_max.
+// ellipsoid, an implausible result (find_implausible_mag_cal), a residual beyond
+// residual_rel_max, or a radius outside field_min_uT .. field_max_uT (unless any_field).
 std::optional<MagFitResult> fit_mag(const std::vector<Vec3>& field_uT, const MagFitParams& p,
                                     std::string* error);
 
