@@ -235,7 +235,8 @@ offset drift as under *calibrate*.
 	The raw CSV, *-* for standard input. Required.
 
 *-o*, *--output* _TOML_
-	The tempcal file, written atomically. Required.
+	The tempcal file, written atomically; *-* for standard output (the report then goes
+	to standard error, and there is no file whose other tables to keep). Required.
 
 *--order* _N_
 	Polynomial order per axis, 1 to 3. Default: 1.
@@ -324,13 +325,19 @@ all six faces: it lists the poses it found (face, time, samples, mean) and the s
 motion, then fits and writes as *accel-calibrate* does. A malformed row (a NaN ...) is an
 error naming the file and line, and nothing is written; so are a recording with a face
 missing (the missing faces are named) or no still pose at all. An output that is the
-input is refused (exit 2).
+input is refused (exit 2). With as many poses as unknowns (the six faces once: 6) the
+fit has no redundancy and says so: its residual is 0 by construction and checks
+nothing. With more, a residual rms above the samples' own noise (the largest per-axis
+standard deviation in a pose; a pose mean's noise is a small fraction of it) is
+warned about: the poses disagree (a face visited twice with another scale, a drift, a
+pose taken while moving). The guided commands (*calibrate*, *accel-calibrate*,
+*mag-calibrate*, *level*) write a file: *-* is refused there.
 
 *-i*, *--input* _CSV_
 	The raw CSV, *-* for standard input. Required.
 
 *-o*, *--output* _TOML_
-	The calibration file. Required.
+	The calibration file; *-* for standard output, as for *fit*. Required.
 
 *--gyro-std* _DPS_, *--accel-std* _G_
 	As under *accel-calibrate*.
@@ -372,7 +379,7 @@ overwritten.
 	The raw CSV with the mag columns, *-* for standard input. Required.
 
 *-o*, *--output* _TOML_
-	The calibration file. Required.
+	The calibration file; *-* for standard output, as for *fit*. Required.
 
 *--any-field*
 	The field is not the Earth's (Helmholtz coils, a shielded room): accept a radius

@@ -39,19 +39,23 @@ def ctl(*args, timeout=120):
                           timeout=timeout)
 
 
-def write_faces(path, faces, dwell_s=3.0, move_s=1.0, seed=1, nan_at=None):
-    """Still dwell_s on each face (gravity up along it), a linear sweep between them."""
+def write_faces(path, faces, dwell_s=3.0, move_s=1.0, seed=1, nan_at=None, scales=(SCALE,)):
+    """Still dwell_s on each face (gravity up along it), a linear sweep between them; the
+    faces visited once per entry of scales, the chip reading with that scale."""
     rnd = random.Random(seed)
     rows, t = [], 0.0
+    scale = SCALE
 
     def emit(up, rate):
         nonlocal t
-        a = [SCALE[i] * up[i] + OFFSET[i] + rnd.gauss(0, SIGMA_G) for i in range(3)]
+        a = [scale[i] * up[i] + OFFSET[i] + rnd.gauss(0, SIGMA_G) for i in range(3)]
         g = [rate + rnd.gauss(0, 0.07), rnd.gauss(0, 0.07), rnd.gauss(0, 0.07)]
         rows.append("%.6f,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f,25.0" % (t, *a, *g))
         t += 1.0 / RATE_HZ
 
-    for k, name in enumerate(faces):
+    visits = [(sc, name) for sc in scales for name in faces]
+    faces = [name for _, name in visits]
+    for k, (scale, name) in enumerate(visits):
         up = FACES[name]
         for _ in range(int(dwell_s * RATE_HZ)):
             emit(up, 0.0)
@@ -108,6 +112,45 @@ class Offline(unittest.TestCase):
             self.assertAlmostEqual(acc["scale"][i], SCALE[i], delta=BOUND)
         self.assertNotIn("gyro", load(out))
         self.assertEqual([f for f in os.listdir(self.dir) if ".tmp" in f or ".part" in f], [])
+
+    def test_six_faces_alone_say_the_fit_has_no_redundancy(self):
+        r = ctl("accel-fit", "--input", self.six, "--output", self.path("fit.toml"))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("6 poses for 6 unknowns: the fit has no redundancy", r.stderr)
+        self.assertNotIn("warning", r.stderr)
+
+    def test_two_visits_that_disagree_are_warned_and_two_that_agree_are_not(self):
+        # The second visit reads x 5 % larger: its +x and -x poses are off |a| = 1 by
+        # about 50 mg, the fit splits that: a residual of the order of 14 mg rms, far above
+        # the 4 mg per-sample noise (SIGMA_G). Two visits with the same scale leave
+        # the pose means' noise, sigma / sqrt(N) with N >= 400: 0.2 mg, under it.
+        other = (SCALE[0] * 1.05, SCALE[1], SCALE[2])
+        for scales, warned in (((SCALE, other), True), ((SCALE, SCALE), False)):
+            with self.subTest(warned=warned):
+                src = self.path("twice.csv")
+                write_faces(src, ALL, scales=scales)
+                r = ctl("accel-fit", "--input", src, "--output", self.path("fit.toml"))
+                self.assertEqual(r.returncode, 0, r.stderr)
+                self.assertIn("+x up 2, -x up 2", r.stdout)
+                self.assertNotIn("no redundancy", r.stderr)
+                if warned:
+                    self.assertRegex(r.stderr, r"warning: residual rms \d+\.\d+ mg is above the "
+                                     r"samples' own noise \(4\.\d+ mg rms\)")
+                else:
+                    self.assertNotIn("warning", r.stderr)
+
+    def test_an_output_of_dash_is_standard_output(self):
+        # As for replay: the file on stdout (the report then on stderr), no file named "-".
+        with open(self.six) as src:
+            r = subprocess.run([ATTITUDECTL, "accel-fit", "--input", "-", "--output", "-"],
+                               stdin=src, capture_output=True, text=True, timeout=120, cwd=self.dir)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        acc = tomllib.loads(r.stdout)["accel"]
+        for i in range(3):
+            self.assertAlmostEqual(acc["scale"][i], SCALE[i], delta=BOUND)
+        self.assertIn("residual", r.stderr)
+        self.assertIn("wrote standard output", r.stderr)
+        self.assertFalse(os.path.exists(os.path.join(self.dir, "-")))
 
     def test_existing_gyro_tables_are_kept(self):
         out = self.path("unit.toml")

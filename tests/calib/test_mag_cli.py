@@ -20,6 +20,7 @@ import random
 import shutil
 import subprocess
 import tempfile
+import tomllib
 import unittest
 
 import attituded_harness as harness
@@ -108,6 +109,42 @@ class Offline(unittest.TestCase):
             f.write('[tempcal]\nfile = "unit.toml"\n')
         r = ctl("replay", "--input", self.turns, "--output", os.path.join(self.dir, "replay.csv"), "--config", cfg)
         self.assertEqual(r.returncode, 0, r.stderr)
+
+    def test_an_output_of_dash_is_standard_output(self):
+        # As for replay: the [mag] section on stdout (the report on stderr), no file "-".
+        r = subprocess.run([harness.ATTITUDECTL, "mag-fit", "--input", self.turns, "--output", "-"],
+                           capture_output=True, text=True, timeout=120, cwd=self.dir)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        mag = tomllib.loads(r.stdout)["mag"]
+        self.assertAlmostEqual(mag["field_uT"], R_UT, delta=0.01 * R_UT)
+        self.assertIn("samples 2000, coverage", r.stderr)
+        self.assertIn("wrote standard output", r.stderr)
+        self.assertFalse(os.path.exists(os.path.join(self.dir, "-")))
+
+    def test_a_field_far_from_the_earths_is_refused_unless_the_user_says_so(self):
+        # The same turns in a field of 0.005 uT radius (the fields scaled by 1e-4): no
+        # place on Earth (22 to 67 uT); --any-field takes it.
+        rnd = random.Random(5)
+        src = self.path("tiny.csv")
+        write_turns(src, [uniform(rnd) for _ in range(N_FIELD)])
+        with open(src) as f:
+            rows = f.read().splitlines()
+        scaled = [rows[0]]
+        for row in rows[1:]:
+            p = row.split(",")
+            if p[8]:
+                p[8:11] = ["%.9g" % (float(x) * 1e-4) for x in p[8:11]]
+            scaled.append(",".join(p))
+        with open(src, "w") as f:
+            f.write("\n".join(scaled) + "\n")
+        out = self.path("tiny.toml")
+        r = ctl("mag-fit", "--input", src, "--output", out)
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("is not the Earth's", r.stderr)
+        self.assertFalse(os.path.exists(out))
+        r = ctl("mag-fit", "--input", src, "--output", out, "--any-field")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertAlmostEqual(load(out)["mag"]["field_uT"], R_UT * 1e-4, delta=0.01 * R_UT * 1e-4)
 
     def test_one_rotation_axis_is_refused_and_nothing_written(self):
         # Yaw turns of a level board: the field keeps its 60 deg dip, a cone about z.

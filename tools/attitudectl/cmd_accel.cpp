@@ -36,6 +36,34 @@ std::string accel_comment(const calib::AccelFitResult& fit, const std::string& s
   return buf;
 }
 
+// What the residual can say about the fit, on stderr. With as many poses as unknowns (6
+// per-axis, 9 with the cross-axis terms) the model passes through every pose: its
+// residual is 0 whatever the poses were, and checks nothing. With more, each pose mean
+// averages at least a second and a half of samples, so its own noise is a small fraction
+// of the per-sample noise (sigma / sqrt(n), n in the hundreds): a model that fits leaves
+// a residual of that order. A residual rms above the per-sample sigma itself (noise_g,
+// the largest axis's) is no noise: the poses disagree with each other (a visit with a
+// different scale, a drift, a pose taken while moving).
+void warn_accel_fit_quality(const calib::AccelFitResult& fit) {
+  const std::size_t unknowns = fit.cross_axis ? 9 : 6;
+  if (fit.poses <= unknowns) {
+    std::cerr << "attitudectl: note: " << fit.poses << " poses for " << unknowns
+              << " unknowns: the fit has no redundancy (its residual is 0 by construction and "
+                 "checks nothing); visit a face again or add tilted poses to check it\n";
+    return;
+  }
+  if (fit.residual_rms_g > fit.noise_g) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "attitudectl: warning: residual rms %.3f mg is above the samples' own noise "
+                  "(%.3f mg rms): the poses disagree (a face visited with another scale or "
+                  "offset, a drift, a pose taken while moving); check them before using the "
+                  "fit\n",
+                  fit.residual_rms_g * 1e3, fit.noise_g * 1e3);
+    std::cerr << buf;
+  }
+}
+
 // The fit, its report on stdout, and the [accel] section written atomically beside the
 // [gyro.*] tables the output already holds (and its [accel.temp]). Returns an exit code.
 int write_accel_fit(const std::vector<calib::Pose>& poses, const std::string& output,
@@ -47,8 +75,10 @@ int write_accel_fit(const std::vector<calib::Pose>& poses, const std::string& ou
               << " not written\n";
     return 1;
   }
-  std::cout << calib::accel_fit_report(*fit) << std::flush;
-  auto cal = load_tempcal_if_exists(output, &err);
+  // With --output - the file goes to standard output, the report to standard error.
+  (is_stdout(output) ? std::cerr : std::cout) << calib::accel_fit_report(*fit) << std::flush;
+  warn_accel_fit_quality(*fit);
+  auto cal = load_output_tempcal(output, &err);
   if (!cal) {
     std::cerr << "attitudectl: " << err << ": " << output << " not overwritten\n";
     return 1;
@@ -62,11 +92,12 @@ int write_accel_fit(const std::vector<calib::Pose>& poses, const std::string& ou
               << v->key << ": " << v->value << " " << v->rule << "; " << output << " not written\n";
     return 1;
   }
-  if (!write_file_atomic(output, format_tempcal(*cal, accel_comment(*fit, source)), &err)) {
+  if (!write_output(output, format_tempcal(*cal, accel_comment(*fit, source)), &err)) {
     std::cerr << "attitudectl: " << err << "\n";
     return 1;
   }
-  std::cerr << "wrote " << output << (cal->any() ? " (its [gyro.*] tables kept)" : "") << "\n";
+  std::cerr << "wrote " << (is_stdout(output) ? "standard output" : output)
+            << (cal->any() ? " (its [gyro.*] tables kept)" : "") << "\n";
   return 0;
 }
 

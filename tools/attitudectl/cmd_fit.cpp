@@ -28,7 +28,7 @@ calib::CalibParams calib_params(const FitCommon& o) {
 // *comment; when it cannot be fitted, why on stderr and nullopt (the gyro lines are
 // written all the same, and an [accel.temp] already in the file stays).
 std::optional<AccelCal> fit_accel_drift(const calib::Calibrator& cal, const Tempcal& existing,
-                                        std::string* comment) {
+                                        std::ostream& report, std::string* comment) {
   std::string why;
   const auto drift = cal.fit_accel_drift(&why);
   AccelCal accel = existing.accel.value_or(AccelCal{});
@@ -46,7 +46,7 @@ std::optional<AccelCal> fit_accel_drift(const calib::Calibrator& cal, const Temp
               << (kept ? "written, the file's [accel.temp] kept" : "written") << "\n";
     return std::nullopt;
   }
-  std::cout << calib::accel_drift_report(*drift) << std::flush;
+  report << calib::accel_drift_report(*drift) << std::flush;
   char buf[256];
   std::snprintf(buf, sizeof buf,
                 "\n[accel.temp]: offset drift x/y/z %+.4f / %+.4f / %+.4f mg/degC from the same "
@@ -73,7 +73,9 @@ int write_tempcal_fit(const calib::Calibrator& cal, const FitCommon& o, bool two
     return 1;
   }
   if (out) *out = *fit;
-  std::cout << calib::fit_report(*fit) << std::flush;
+  // With --output - the file goes to standard output, the report to standard error.
+  std::ostream& report = is_stdout(o.output) ? std::cerr : std::cout;
+  report << calib::fit_report(*fit) << std::flush;
   const double span = fit->t_max_c - fit->t_min_c;
   if (span < o.min_span_c) {
     char buf[256];
@@ -91,7 +93,7 @@ int write_tempcal_fit(const calib::Calibrator& cal, const FitCommon& o, bool two
   }
   // One file describes one unit: the tables already in the output stay ([accel] gains
   // the drift; its offset, scale or matrix and temp_c are kept).
-  const auto existing = load_tempcal_if_exists(o.output, &err);
+  const auto existing = load_output_tempcal(o.output, &err);
   if (!existing) {
     std::cerr << "attitudectl: " << err << ": " << o.output << " not overwritten\n";
     return 1;
@@ -99,12 +101,12 @@ int write_tempcal_fit(const calib::Calibrator& cal, const FitCommon& o, bool two
   Tempcal cal_out = *existing;
   cal_out.gyro = calib::to_tempcal(*fit).gyro;
   std::string comment = calib::fit_comment(*fit, source);
-  if (const auto accel = fit_accel_drift(cal, *existing, &comment)) cal_out.accel = *accel;
-  if (!write_file_atomic(o.output, format_tempcal(cal_out, comment), &err)) {
+  if (const auto accel = fit_accel_drift(cal, *existing, report, &comment)) cal_out.accel = *accel;
+  if (!write_output(o.output, format_tempcal(cal_out, comment), &err)) {
     std::cerr << "attitudectl: " << err << "\n";
     return 1;
   }
-  std::cerr << "wrote " << o.output << "\n";
+  std::cerr << "wrote " << (is_stdout(o.output) ? "standard output" : o.output) << "\n";
   return 0;
 }
 

@@ -43,19 +43,21 @@ int write_mag_fit(const std::vector<Vec3>& field_uT, const calib::MagFitParams& 
               << " not written\n";
     return 1;
   }
-  std::cout << calib::mag_fit_report(*fit) << std::flush;
-  auto cal = load_tempcal_if_exists(output, &err);
+  // With --output - the file goes to standard output, the report to standard error.
+  (is_stdout(output) ? std::cerr : std::cout) << calib::mag_fit_report(*fit) << std::flush;
+  auto cal = load_output_tempcal(output, &err);
   if (!cal) {
     std::cerr << "attitudectl: " << err << ": " << output << " not overwritten\n";
     return 1;
   }
   const bool others = cal->any() || cal->accel || cal->level;
   cal->mag = fit->cal;
-  if (!write_file_atomic(output, format_tempcal(*cal, mag_comment(*fit, command, source)), &err)) {
+  if (!write_output(output, format_tempcal(*cal, mag_comment(*fit, command, source)), &err)) {
     std::cerr << "attitudectl: " << err << "\n";
     return 1;
   }
-  std::cerr << "wrote " << output << (others ? " (its other sections kept)" : "") << "\n";
+  std::cerr << "wrote " << (is_stdout(output) ? "standard output" : output)
+            << (others ? " (its other sections kept)" : "") << "\n";
   return 0;
 }
 

@@ -9,6 +9,7 @@
 #include <ctime>
 #include <iostream>
 
+#include "atomic_file.hpp"
 #include "commands.hpp"
 
 namespace att::ctl {
@@ -50,7 +51,25 @@ void close_input(std::FILE* in) {
   if (in && in != stdin) std::fclose(in);
 }
 
+bool write_output(const std::string& path, const std::string& text, std::string* error) {
+  if (!is_stdout(path)) return write_file_atomic(path, text, error);
+  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
+    *error = std::string("standard output: ") + std::strerror(errno);
+    return false;
+  }
+  return true;
+}
+
+std::optional<Tempcal> load_output_tempcal(const std::string& path, std::string* error) {
+  if (is_stdout(path)) return Tempcal{};
+  return load_tempcal_if_exists(path, error);
+}
+
 bool check_output_writable(const std::string& path, std::string* error) {
+  if (is_stdout(path)) {
+    *error = "'-' (standard output) is for the offline commands; this one writes a file";
+    return false;
+  }
   struct stat st {};
   if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
     *error = path + ": is a directory";

@@ -4,8 +4,11 @@
 // never replaces one of the command's inputs, and an output that cannot be written is
 // reported before a long run rather than at its end.
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "tempcal_file.hpp"
 
 namespace att::ctl {
 
@@ -23,6 +26,18 @@ std::string same_file_error(const std::vector<std::string>& inputs,
 std::FILE* open_input(const std::string& path, const std::vector<std::string>& outputs,
                       std::string* name, int* rc);
 void close_input(std::FILE* in);
+
+// What the offline commands (replay, fit, accel-fit, mag-fit) take for an --output of
+// "-": standard output, as "-" for --input is standard input.
+inline bool is_stdout(const std::string& path) { return path == "-"; }
+
+// `text` to standard output for "-", else into the file `path` atomically
+// (write_file_atomic); false with *error.
+bool write_output(const std::string& path, const std::string& text, std::string* error);
+
+// The calibration file an offline fit merges its section into: none for "-" (nothing to
+// keep), else the file's sections (load_tempcal_if_exists); nullopt with *error.
+std::optional<Tempcal> load_output_tempcal(const std::string& path, std::string* error);
 
 // True when a file can be created beside `path` (the atomic writers' temporary file) and
 // `path` is not a directory; false with *error naming the path and the errno text.
