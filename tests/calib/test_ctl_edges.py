@@ -205,6 +205,44 @@ class Daemon(unittest.TestCase):
         # No float printed to 17 digits anywhere.
         self.assertIsNone(re.search(r"\d\.\d{6,}", r.stdout), r.stdout)
 
+    def test_stats_with_a_self_test_and_an_accel_calibration_is_rounded_with_its_units(self):
+        # The self-test's axes (an array of objects in an object) and the [accel] vectors
+        # had 17 digits; drift_ppm took its parent's "s".
+        d = self.start(self_test="warn", tempcal='file = "cal.toml"')
+        with open(os.path.join(d.dir, "cal.toml"), "w") as f:
+            f.write("[accel]\noffset = [0.0123456789, -0.0234567891, 0.0345678912]\n"
+                    "scale = [1.00123456789, 0.99876543211, 1.0123456789]\n")
+        r = ctl("--socket", d.sock, "reload")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        r = ctl("stats", "--socket", d.sock)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("self_test", r.stdout)
+        self.assertIn("gyro_x", r.stdout)
+        self.assertIsNone(re.search(r"\d\.\d{6,}", r.stdout), r.stdout)
+        self.assertIsNone(re.search(r"\d{5,}\.\d", r.stdout), r.stdout)
+        drift = [l for l in r.stdout.splitlines() if l.split()[0] == "sample_period"]
+        self.assertTrue(drift, r.stdout)
+        for l in drift:
+            self.assertRegex(l, r"drift -?\d+(\.\d+)? ppm\b", l)
+
+    def test_config_keeps_the_daemons_order_of_sections_and_keys(self):
+        # The daemon sends the file's order ([sensor] first, [can] after [loop]); the
+        # client printed it sorted (can, filter, j1939, loop, ...).
+        d = self.start()
+        r = ctl("config", "--socket", d.sock, "--json")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        want = json.loads(r.stdout, object_pairs_hook=lambda pairs: pairs)
+        config = dict(want)["config"]
+        sections = [k for k, _ in config]
+        self.assertNotEqual(sections, sorted(sections))
+        r = ctl("config", "--socket", d.sock)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        top = [l.strip().split('"')[1] for l in r.stdout.splitlines() if l.startswith('  "')]
+        self.assertEqual(top, sections)
+        keys = dict(config)["sensor"]
+        printed = [l.strip().split('"')[1] for l in r.stdout.splitlines() if l.startswith('    "')]
+        self.assertEqual(printed[:len(keys)], [k for k, _ in keys])
+
     def test_record_reports_the_errno_of_a_failed_write(self):
         d = self.start()
         out = os.path.join(d.dir, "raw.csv")

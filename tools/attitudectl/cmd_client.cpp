@@ -63,7 +63,7 @@ struct Unit {
 };
 constexpr Unit kUnits[] = {{"_us", "time", 1e-6}, {"_s", "time", 1.0},  {"_hz", "Hz", 1.0},
                            {"_c", "°C", 1.0},     {"_dps", "°/s", 1.0}, {"_bytes", "B", 1.0},
-                           {"_g", "g", 1.0}};
+                           {"_g", "g", 1.0},      {"_ppm", "ppm", 1.0}};
 
 const Unit* unit_of(const std::string& key) {
   for (const auto& u : kUnits) {
@@ -85,8 +85,24 @@ std::string round3(double x) {
   return buf;
 }
 
+std::string inline_fields(const nlohmann::json& j, const Unit* unit);
+
+// An array or object inside a line, its numbers to three significant digits as well:
+// "[0.0123, -1.5]", "{name gyro_x  change 0.0211}".
+std::string compact(const nlohmann::json& v, const Unit* u) {
+  if (v.is_object()) return "{" + inline_fields(v, u) + "}";
+  if (!v.is_array()) return v.is_number_float() ? round3(v.get<double>()) : v.dump();
+  std::string list;
+  for (const auto& e : v) list += (list.empty() ? "" : ", ") + compact(e, u);
+  return "[" + list + "]";
+}
+
 std::string quantity(const nlohmann::json& v, const Unit* u, const std::string& key) {
   if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
+  if (v.is_structured()) {
+    const bool with_unit = u && std::strcmp(u->unit, "time") != 0 && !v.empty();
+    return compact(v, nullptr) + (with_unit ? std::string(" ") + u->unit : "");
+  }
   if (v.is_string()) return v.get<std::string>().empty() ? "-" : v.get<std::string>();
   if (v.is_number_integer() && !u) return v.dump();
   if (!v.is_number()) return v.dump();
@@ -151,7 +167,7 @@ void print_stats(const nlohmann::json& j) {
         for (std::size_t i = from; i < it->size(); ++i)
           std::printf("  %-26s %s\n", (name + "[" + std::to_string(i) + "]").c_str(),
                       (*it)[i].is_object() ? inline_fields((*it)[i], nullptr).c_str()
-                                           : (*it)[i].dump().c_str());
+                                           : compact((*it)[i], nullptr).c_str());
       } else if (it->is_array()) {
         // A vector (x, y, z of residual_bias_dps): its numbers, then its unit once.
         const Unit* u = unit_of(it.key());
@@ -217,7 +233,10 @@ int request(const ClientOptions& o, const nlohmann::json& cmd, const char* want)
         std::cout << "\n";
       }
     } else if (cls == "CONFIG") {
-      std::cout << j->value("file", std::string()) << "\n" << (*j)["config"].dump(2) << "\n";
+      // In the daemon's order, the order of the file's sections and keys (nlohmann::json
+      // would sort them).
+      const auto ordered = nlohmann::ordered_json::parse(line);
+      std::cout << j->value("file", std::string()) << "\n" << ordered["config"].dump(2) << "\n";
     }
     return 0;
   }
