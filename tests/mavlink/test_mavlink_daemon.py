@@ -152,6 +152,33 @@ class MavlinkOutput(unittest.TestCase):
         self.assertEqual(m["105"]["seen"]["fields_updated"], [0x103F])
         self.assertAlmostEqual(imu["temperature"], 25.0, delta=1.0)  # the sim's default start_c
 
+    def test_rates_are_the_scenarios_known_turn_rate(self):
+        # A level board turning about the vertical at 30 deg/s (the sim's tumble with
+        # rates [0, 0, 30]: yaw = 30 t, roll = pitch = 0): body rates p = q = 0, r = 30
+        # deg/s. The rates are the compensated gyro: no seed bias, the rest estimator
+        # idle (30 deg/s is far from rest), the motion estimator sees only the
+        # horizontal axes. The sim's gyro noise (0.005 deg/s/sqrt(Hz)) averages over
+        # >= 100 messages to well under 0.01 deg/s; its quantum (131 LSB per deg/s at
+        # +-250) is 0.008 deg/s: 0.05 deg/s holds both; an axis swap or a sign is 30 off.
+        port = free_udp_port()
+        skip_s, window_s = 2.0, 3.0
+        listener = Listener(port, skip_s + window_s + 1.0, skip_s)
+        self.daemon = Daemon(sim='scenario = "tumble"\ntumble_rates_dps = [0.0, 0.0, 30.0]\n'
+                                 'seed_bias = false',
+                             socket_extra=mavlink_section(port, attitude_rate_hz=50,
+                                                          attitude_quaternion_rate_hz=50,
+                                                          highres_imu_rate_hz=0))
+        time.sleep(skip_s + window_s - 0.5)
+        r = listener.result()
+        self.assertEqual(r["crc_errors"], 0)
+        tol = math.radians(0.05)
+        for mid in ("30", "31"):
+            self.assertGreater(r["by_msgid"][mid]["count"], 100, mid)
+            mean = r["by_msgid"][mid]["mean"]
+            self.assertAlmostEqual(mean["rollspeed"], 0.0, delta=tol, msg=mid)
+            self.assertAlmostEqual(mean["pitchspeed"], 0.0, delta=tol, msg=mid)
+            self.assertAlmostEqual(mean["yawspeed"], math.radians(30.0), delta=tol, msg=mid)
+
     def test_heartbeat_is_critical_while_the_chip_is_absent(self):
         port = free_udp_port()
         listener = Listener(port, 5.0)
