@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "ifname.hpp"
 #include "toml_reader.hpp"
 
 namespace att::io {
@@ -35,9 +36,9 @@ double samples_until_due(double due_s, double last_sample_t_s, double period_s,
 }
 
 void read_interface(TomlSection& s, std::string* interface) {
-  if (s.get_string("interface", interface) &&
-      (interface->empty() || interface->size() >= 16 || interface->find('/') != std::string::npos))
-    s.error(s.node("interface"), "interface", "must be a network interface name (1-15 chars)");
+  if (!s.get_string("interface", interface)) return;
+  if (const std::string why = interface_name_error(*interface); !why.empty())
+    s.error(s.node("interface"), "interface", why);
 }
 
 }  // namespace att::io

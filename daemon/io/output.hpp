@@ -94,8 +94,8 @@ struct OutputEntry {
                                   std::string* error) = nullptr;
 };
 
-// interface: a network interface name as the kernel takes it (IFNAMSIZ 16 with the
-// terminator), for the outputs on one ([can], [j1939]).
+// interface: a network interface name as the kernel takes it (interface_name_error:
+// IFNAMSIZ, no space, NUL or /), for the outputs on one ([can], [j1939]).
 void read_interface(TomlSection& s, std::string* interface);
 
 using Outputs = std::vector<std::unique_ptr<Output>>;

@@ -20,9 +20,9 @@ attitudectl - control attituded, and run its pipeline offline
 
 *attitudectl* *accel-fit* *--input* _CSV_ *--output* _TOML_ [*--gyro-std* _DPS_] [*--accel-std* _G_]
 
-*attitudectl* *mag-fit* *--input* _CSV_ *--output* _TOML_
+*attitudectl* *mag-fit* *--input* _CSV_ *--output* _TOML_ [*--any-field*]
 
-*attitudectl* [*--socket* _PATH_] *mag-calibrate* [*--output* _TOML_] [*--min-coverage* _F_] [*--timeout* _S_] [*--reload*]
+*attitudectl* [*--socket* _PATH_] *mag-calibrate* [*--output* _TOML_] [*--min-coverage* _F_] [*--timeout* _S_] [*--any-field*] [*--reload*]
 
 *attitudectl* [*--socket* _PATH_] *level* *--output* _TOML_ [*--duration* _S_] [*--gyro-std* _DPS_] [*--accel-std* _G_] [*--reload*]
 
@@ -235,7 +235,8 @@ offset drift as under *calibrate*.
 	The raw CSV, *-* for standard input. Required.
 
 *-o*, *--output* _TOML_
-	The tempcal file, written atomically. Required.
+	The tempcal file, written atomically; *-* for standard output (the report then goes
+	to standard error, and there is no file whose other tables to keep). Required.
 
 *--order* _N_
 	Polynomial order per axis, 1 to 3. Default: 1.
@@ -324,13 +325,19 @@ all six faces: it lists the poses it found (face, time, samples, mean) and the s
 motion, then fits and writes as *accel-calibrate* does. A malformed row (a NaN ...) is an
 error naming the file and line, and nothing is written; so are a recording with a face
 missing (the missing faces are named) or no still pose at all. An output that is the
-input is refused (exit 2).
+input is refused (exit 2). With as many poses as unknowns (the six faces once: 6) the
+fit has no redundancy and says so: its residual is 0 by construction and checks
+nothing. With more, a residual rms above the samples' own noise (the largest per-axis
+standard deviation in a pose; a pose mean's noise is a small fraction of it) is
+warned about: the poses disagree (a face visited twice with another scale, a drift, a
+pose taken while moving). The guided commands (*calibrate*, *accel-calibrate*,
+*mag-calibrate*, *level*) write a file: *-* is refused there.
 
 *-i*, *--input* _CSV_
 	The raw CSV, *-* for standard input. Required.
 
 *-o*, *--output* _TOML_
-	The calibration file. Required.
+	The calibration file; *-* for standard output, as for *fit*. Required.
 
 *--gyro-std* _DPS_, *--accel-std* _G_
 	As under *accel-calibrate*.
@@ -361,7 +368,10 @@ naming the file (and the line for a malformed row): a malformed row (see *replay
 recording without the mag columns, fewer than 100 field samples, a field that does not
 vary in three dimensions, poor coverage, a quadric that is not an ellipsoid (not positive
 definite), an implausible result (see *attituded.toml*(5), *[mag]*), or a residual rms
-beyond 3 % of R (the field changed during the recording). An output that is the input
+beyond 3 % of R (the field changed during the recording), or a radius R outside 10 to
+140 µT (the Earth's field is 22 to 67 µT everywhere, by the World Magnetic Model: a
+recording in another unit, or near a magnet) unless *--any-field* says the field is not
+the Earth's. An output that is the input
 is refused (exit 2); an existing output that is not a valid calibration file is not
 overwritten.
 
@@ -369,7 +379,11 @@ overwritten.
 	The raw CSV with the mag columns, *-* for standard input. Required.
 
 *-o*, *--output* _TOML_
-	The calibration file. Required.
+	The calibration file; *-* for standard output, as for *fit*. Required.
+
+*--any-field*
+	The field is not the Earth's (Helmholtz coils, a shielded room): accept a radius
+	outside 10 to 140 µT.
 
 *-h*, *--help*
 	The subcommand's help.
@@ -393,6 +407,9 @@ daemon without a magnetometer, a fit *mag-fit* would refuse; exit 2 when there i
 
 *-o*, *--output* _TOML_
 	The calibration file. Default: the daemon's *[tempcal]* *file* (STATS tempcal.file).
+
+*--any-field*
+	As for *mag-fit*.
 
 *--min-coverage* _F_
 	Stop collecting at this fraction of the 100 cells covered, 0.35 to 1. Default: 0.8
@@ -454,10 +471,12 @@ MPU-6050 chip frame, after *mag.rotation* and before the *[mag]* calibration, µ
 three cells are empty on a row without a mag sample, as the magnetometer samples
 slower than the IMU); output *t_s,roll_deg,pitch_deg,yaw_deg,flags,...*, one row per
 accepted sample. A malformed row is an error naming the file, line and column, and no
-output file is written: a field that is not a finite number, a *t_s* not after the
-previous row's (out of order or duplicated), a gyro axis beyond ±4000 °/s (twice the
-largest full scale), only some of the three mag cells empty, or a mag axis beyond
-±1600 µT (twice the magnetometers' ±8 G range). A file with no sample is an error too. An output (or *--plot*) that is one of
+output file is written: a field that is not a finite decimal number (no hex such as
+0x10), a *t_s* not after the previous row's (out of order or duplicated), a gyro axis
+beyond ±4000 °/s (twice the largest full scale), an accel axis beyond ±32 g (twice the
+±16 g full scale), a *temp_c* outside −50 .. 100 °C (the chip's −40 .. 85 °C with a
+margin), only some of the three mag cells empty, or a mag axis beyond ±1600 µT (twice
+the magnetometers' ±8 G range). A file with no sample is an error too. An output (or *--plot*) that is one of
 the inputs (the recording, the config, its tempcal file), by whatever path or link, is
 refused (exit 2), as it is by *fit*.
 

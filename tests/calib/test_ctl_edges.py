@@ -62,6 +62,21 @@ class Options:
                 self.assertEqual(r.returncode, 2, r.stderr)
                 self.assertNotIn("is attituded running", r.stderr)  # refused before connecting
 
+    def test_a_rate_that_is_not_a_number_in_range_is_bad_usage(self):
+        # nan passes every comparison's negation: it must be refused as usage (exit 2),
+        # before connecting, and a word named as what it is.
+        for args in (["watch", "--rate", "nan"], ["raw", "-r", "inf"], ["watch", "-r", "abc"],
+                     ["watch", "-r", "0.05"], ["record", "-o", "x.csv", "--rate", "nan"],
+                     ["calibrate", "-o", "t.toml", "--rate", "-nan"]):
+            with self.subTest(args=args):
+                r = ctl(*args)
+                self.assertEqual(r.returncode, 2, r.stderr)
+                self.assertNotIn("is attituded running", r.stderr)
+                self.assertIn("must be a number from 0.1 to 1000, got '%s'" % args[-1]
+                              if args[-1] != "0.05" else "must be from 0.1 to 1000, got '0.05'",
+                              r.stderr)
+                self.assertNotIn("0.100000", r.stderr)
+
     def test_every_client_subcommand_lists_the_global_options(self):
         for sub in ("get", "stats", "reload", "watch", "raw", "record", "calibrate"):
             with self.subTest(sub=sub):
@@ -189,6 +204,44 @@ class Daemon(unittest.TestCase):
         self.assertIn("rate                       200 Hz", r.stdout)
         # No float printed to 17 digits anywhere.
         self.assertIsNone(re.search(r"\d\.\d{6,}", r.stdout), r.stdout)
+
+    def test_stats_with_a_self_test_and_an_accel_calibration_is_rounded_with_its_units(self):
+        # The self-test's axes (an array of objects in an object) and the [accel] vectors
+        # had 17 digits; drift_ppm took its parent's "s".
+        d = self.start(self_test="warn", tempcal='file = "cal.toml"')
+        with open(os.path.join(d.dir, "cal.toml"), "w") as f:
+            f.write("[accel]\noffset = [0.0123456789, -0.0234567891, 0.0345678912]\n"
+                    "scale = [1.00123456789, 0.99876543211, 1.0123456789]\n")
+        r = ctl("--socket", d.sock, "reload")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        r = ctl("stats", "--socket", d.sock)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("self_test", r.stdout)
+        self.assertIn("gyro_x", r.stdout)
+        self.assertIsNone(re.search(r"\d\.\d{6,}", r.stdout), r.stdout)
+        self.assertIsNone(re.search(r"\d{5,}\.\d", r.stdout), r.stdout)
+        drift = [l for l in r.stdout.splitlines() if l.split()[0] == "sample_period"]
+        self.assertTrue(drift, r.stdout)
+        for l in drift:
+            self.assertRegex(l, r"drift -?\d+(\.\d+)? ppm\b", l)
+
+    def test_config_keeps_the_daemons_order_of_sections_and_keys(self):
+        # The daemon sends the file's order ([sensor] first, [can] after [loop]); the
+        # client printed it sorted (can, filter, j1939, loop, ...).
+        d = self.start()
+        r = ctl("config", "--socket", d.sock, "--json")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        want = json.loads(r.stdout, object_pairs_hook=lambda pairs: pairs)
+        config = dict(want)["config"]
+        sections = [k for k, _ in config]
+        self.assertNotEqual(sections, sorted(sections))
+        r = ctl("config", "--socket", d.sock)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        top = [l.strip().split('"')[1] for l in r.stdout.splitlines() if l.startswith('  "')]
+        self.assertEqual(top, sections)
+        keys = dict(config)["sensor"]
+        printed = [l.strip().split('"')[1] for l in r.stdout.splitlines() if l.startswith('    "')]
+        self.assertEqual(printed[:len(keys)], [k for k, _ in keys])
 
     def test_record_reports_the_errno_of_a_failed_write(self):
         d = self.start()
