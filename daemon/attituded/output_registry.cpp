@@ -43,8 +43,9 @@ std::unique_ptr<io::Output> make_mavlink(const Config& cfg, const io::OutputEnv&
   log::write(log::info, "mavlink: MAVLink 2 to %s as system %d component %d",
              cfg.mavlink.params.target.c_str(), cfg.mavlink.params.system_id,
              cfg.mavlink.params.component_id);
-  return std::make_unique<io::MavlinkSender>(cfg.mavlink.params,
-                                             env.log);  // opens at its first poll
+  io::MavlinkSenderParams params = cfg.mavlink.params;
+  params.magnetometer = cfg.mag.driver != "none";  // SYS_STATUS: 3D mag present and its health
+  return std::make_unique<io::MavlinkSender>(params, env.log);  // opens at its first poll
 }
 
 std::unique_ptr<io::Output> make_j1939(const Config& cfg, const io::OutputEnv& env, std::string*) {

@@ -77,6 +77,15 @@ class LinuxUdpSocketOps final : public UdpSocketOps {
     if (!to_sockaddr(target, &ss, &len, &error)) return -EINVAL;
     const int fd = ::socket(ss.ss_family, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
     if (fd < 0) return -errno;
+    // A broadcast target (255.255.255.255 or a subnet's, as ground stations listen on)
+    // needs SO_BROADCAST, else connect() fails with EACCES; it permits nothing else.
+    const int on = 1;
+    if (ss.ss_family == AF_INET &&
+        ::setsockopt(fd, SOL_SOCKET, SO_BROADCAST, &on, sizeof on) != 0) {
+      const int err = errno;
+      ::close(fd);
+      return -err;
+    }
     // Connected: the kernel reports ICMP port unreachable as ECONNREFUSED on a later send.
     if (::connect(fd, reinterpret_cast<const sockaddr*>(&ss), len) != 0) {
       const int err = errno;
@@ -196,7 +205,10 @@ void MavlinkSender::send(const M& m) {
 
 void MavlinkSender::send_heartbeat(double now_s) {
   mavlink::Heartbeat hb;
-  if (last_flags_ & (kFlagSensorFault | kFlagStuckData))
+  // Saturated: the attitude integrates a clipped rate or tilts to a clipped accel, so
+  // the estimate is not to be trusted while it lasts (common.xml MAV_STATE_CRITICAL:
+  // failsafe, still navigating).
+  if (last_flags_ & (kFlagSensorFault | kFlagStuckData | kFlagSaturated))
     hb.system_status = mavlink::kMavStateCritical;  // also a chip absent at start-up
   else if (stale(now_s))
     hb.system_status = have_sample_ ? mavlink::kMavStateCritical : mavlink::kMavStateBoot;
@@ -214,7 +226,10 @@ void MavlinkSender::send_sys_status(double now_s) {
   const std::uint32_t sensors = kImuSensors | (params_.magnetometer ? mavlink::kSensor3dMag : 0u);
   st.sensors_present = sensors;
   st.sensors_enabled = sensors;
-  const bool healthy = !stale(now_s) && !(last_flags_ & (kFlagSensorFault | kFlagStuckData));
+  // kFlagSaturated says an axis of the gyro or the accel is at full scale, not which
+  // sensor: both health bits clear while it is set (common.xml: a cleared bit is unhealthy).
+  const bool healthy =
+      !stale(now_s) && !(last_flags_ & (kFlagSensorFault | kFlagStuckData | kFlagSaturated));
   const bool mag_healthy =
       params_.magnetometer &&
       !(last_flags_ & (kFlagMagFault | kFlagMagDisturbed | kFlagYawUnreferenced));

@@ -653,6 +653,8 @@ as MAVLink's own.
 *target* = "127.0.0.1:14550"
 	Numeric "a.b.c.d:port" or "[v6-address]:port"; no host names (no DNS lookups on
 	the I/O thread). A target nobody listens on is counted (STATS mavlink.refused).
+	An IPv4 broadcast address (255.255.255.255 or a subnet's) works: the socket has
+	SO_BROADCAST.
 
 *system_id* = 1
 	MAVLink system id: the vehicle's.
@@ -661,11 +663,12 @@ as MAVLink's own.
 	MAVLink component id; 200 is MAV_COMP_ID_IMU.
 
 *heartbeat_rate_hz* = 1.0
-	HEARTBEAT per second (0: off); system_status CRITICAL while the sensor fails or
-	is silent.
+	HEARTBEAT per second (0: off); system_status CRITICAL while the sensor fails, is
+	silent or saturates.
 
 *sys_status_rate_hz* = 1.0
-	SYS_STATUS per second (0: off): gyro and accel present, magnetometer not.
+	SYS_STATUS per second (0: off): gyro and accel present, the magnetometer when
+	*[mag]* configures one; gyro and accel unhealthy while failing or saturated.
 
 *attitude_rate_hz* = 50.0
 	ATTITUDE (#30) per second; 0: off.

@@ -184,6 +184,51 @@ class MavlinkOutput(unittest.TestCase):
         self.assertEqual(c.request({"cmd": "get"}, "ATTITUDE")["class"], "ATTITUDE")
         c.close()
 
+    def test_sys_status_names_a_magnetometer_that_references_the_heading(self):
+        # [mag] on the simulator at rest (the field of test_attituded.py's MAG_SIM): the
+        # heading is referenced, so SYS_STATUS has 3D gyro 1 | 3D accel 2 | 3D mag 4
+        # present, enabled and healthy (common.xml MAV_SYS_STATUS_SENSOR).
+        port = free_udp_port()
+        listener = Listener(port, 4.0, 2.0)
+        mag = ('\n[mag]\ndriver = "sim"\n[mag.sim]\nintensity_uT = 50.0\ndip_deg = 60.0\n'
+               'noise_uT = 0.2\n')
+        self.daemon = Daemon(sim='scenario = "rest"\nseed_bias = false',
+                             socket_extra=mavlink_section(port, attitude_rate_hz=0,
+                                                          attitude_quaternion_rate_hz=0,
+                                                          highres_imu_rate_hz=0,
+                                                          sys_status_rate_hz=4) + mag)
+        st = listener.result()["by_msgid"]["1"]["seen"]
+        self.assertEqual(st["onboard_control_sensors_present"], [7])
+        self.assertEqual(st["onboard_control_sensors_enabled"], [7])
+        self.assertEqual(st["onboard_control_sensors_health"], [7])
+
+    def test_a_saturated_gyro_is_critical_and_unhealthy(self):
+        # gyro_range_dps = 250 and a roll at 400 deg/s: the gyro's x axis reads full scale
+        # on every sample (the socket flags each "saturated"). HEARTBEAT MAV_STATE_CRITICAL
+        # (5), SYS_STATUS health without the gyro (1) and accel (2) bits: the flag does not
+        # say which of the two clipped (common.xml: a cleared bit means unhealthy).
+        port = free_udp_port()
+        listener = Listener(port, 3.0, 1.0)
+
+        class Range250(Daemon):
+            def write_config(self, **kw):
+                super().write_config(**kw)
+                with open(self.config) as f:
+                    text = f.read()
+                with open(self.config, "w") as f:
+                    f.write(text.replace("[sensor]\n", "[sensor]\ngyro_range_dps = 250\n", 1))
+
+        self.daemon = Range250(sim='scenario = "tumble"\ntumble_rates_dps = [400.0, 0.0, 0.0]',
+                               socket_extra=mavlink_section(port, attitude_rate_hz=0,
+                                                            attitude_quaternion_rate_hz=0,
+                                                            highres_imu_rate_hz=0,
+                                                            heartbeat_rate_hz=4,
+                                                            sys_status_rate_hz=4))
+        r = listener.result()
+        self.assertIn("saturated", self.daemon.attitude()["flags"])
+        self.assertEqual(r["by_msgid"]["0"]["seen"]["system_status"], [5])
+        self.assertEqual(r["by_msgid"]["1"]["seen"]["onboard_control_sensors_health"], [0])
+
 
 if __name__ == "__main__":
     unittest.main(verbosity=2)

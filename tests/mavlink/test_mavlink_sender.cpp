@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "flag_names.hpp"
+#include "frame_decode.hpp"
+#include "json_encode.hpp"
 #include "mavlink_sender.hpp"
 #include "snapshot_sample.hpp"
 
@@ -197,6 +199,69 @@ TEST(MavlinkSender, KernelReportsAClosedPortAsRefusedWithoutBlocking) {
   EXPECT_TRUE(s.up());
   EXPECT_GE(s.counters().refused, 1u);
   EXPECT_EQ(s.counters().datagrams_sent + s.counters().refused, 20u + 1u);  // + 1 SYS_STATUS
+}
+
+TEST(MavlinkSender, SaturationMakesHeartbeatCriticalAndGyroAndAccelUnhealthy) {
+  // Frames decoded by tests/mavlink/frame_decode.hpp (CRC and CRC_EXTRA from common.xml).
+  // HEARTBEAT system_status at payload byte 7, MAV_STATE_ACTIVE 4, MAV_STATE_CRITICAL 5;
+  // SYS_STATUS onboard_control_sensors_health u32 at byte 8, 3D gyro 1 | 3D accel 2:
+  // a cleared bit means unhealthy.
+  namespace dec = att::test::mavlink;
+  FakeUdp udp;
+  io::MavlinkSender s(only_periodic(), {}, &udp);
+  const auto last = [&](std::uint32_t msgid) {
+    for (auto it = udp.sent.rbegin(); it != udp.sent.rend(); ++it) {
+      const auto f = dec::decode(*it);
+      EXPECT_TRUE(f.has_value()) << "a frame that does not decode";
+      if (f && f->msgid == msgid) return *f;
+    }
+    ADD_FAILURE() << "no message " << msgid;
+    return dec::Frame{};
+  };
+  const struct {
+    std::uint32_t flags;
+    int state;
+    std::uint32_t health;
+  } steps[] = {{0, 4, 3u}, {att::kFlagSaturated, 5, 0u}, {0, 4, 3u}};
+  double t = 10.0;
+  std::uint64_t seq = 0;
+  for (const auto& step : steps) {
+    s.on_sample(sample(++seq, t, step.flags));
+    s.poll(t);  // both periodic messages due (1 Hz, 1 s apart)
+    EXPECT_EQ(last(0).u8(7), step.state) << "flags " << step.flags;
+    EXPECT_EQ(last(1).u32(8) & 3u, step.health) << "flags " << step.flags;
+    t += 1.0;
+  }
+}
+
+TEST(MavlinkSender, ABroadcastTargetIsSentTo) {
+  // 127.255.255.255 is loopback's broadcast address (a "broadcast" route of the local
+  // table): without SO_BROADCAST the kernel refuses it with EACCES, like 255.255.255.255
+  // or a subnet's broadcast on a real interface. A socket bound to INADDR_ANY gets it.
+  const int rx = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  ASSERT_GE(rx, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_ANY);
+  ASSERT_EQ(::bind(rx, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  socklen_t len = sizeof a;
+  ASSERT_EQ(::getsockname(rx, reinterpret_cast<sockaddr*>(&a), &len), 0);
+  timeval tv{2, 0};
+  ASSERT_EQ(::setsockopt(rx, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv), 0);
+  io::MavlinkSenderParams p = only_periodic();
+  p.target = "127.255.255.255:" + std::to_string(ntohs(a.sin_port));
+  p.sys_status_rate_hz = 0;
+  io::MavlinkSender s(p);
+  s.poll(0.0);
+  ASSERT_TRUE(s.up()) << att::io::errno_text(s.counters().last_errno);
+  std::vector<std::uint8_t> buf(300);
+  const ssize_t n = ::recv(rx, buf.data(), buf.size(), 0);
+  ::close(rx);
+  ASSERT_GT(n, 0) << "no datagram at the broadcast address's port";
+  buf.resize(static_cast<std::size_t>(n));
+  const auto f = att::test::mavlink::decode(buf);
+  ASSERT_TRUE(f.has_value());
+  EXPECT_EQ(f->msgid, 0u);  // HEARTBEAT
 }
 
 TEST(MavlinkTarget, OnlyNumericHostAndAValidPortAreAccepted) {
