@@ -26,10 +26,15 @@ constexpr int kMaxFramesPerPoll = 64;              // bounds one poll's work on 
 class LinuxJ1939SocketOps final : public J1939SocketOps {
  public:
   int open(const std::string& ifname, std::uint64_t name, std::uint8_t address) override {
-    const unsigned ifindex = if_nametoindex(ifname.c_str());
-    if (ifindex == 0) return -ENODEV;
+    // The socket first: a kernel without J1939 says so (EAFNOSUPPORT, EPROTONOSUPPORT)
+    // whether or not the interface exists.
     const int fd = ::socket(PF_CAN, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_J1939);
     if (fd < 0) return -errno;
+    const unsigned ifindex = if_nametoindex(ifname.c_str());
+    if (ifindex == 0) {
+      ::close(fd);
+      return -ENODEV;
+    }
     const int on = 1;
     // Only the network-management PGNs come in: Address Claimed and Request.
     j1939_filter filters[2] = {};
@@ -82,6 +87,16 @@ double monotonic_s() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
+// An open's errno and what to do about it: the missing kernel module or interface named.
+std::string open_error_text(int err, const std::string& ifname) {
+  std::string text = errno_text(err);
+  if (err == EAFNOSUPPORT || err == EPROTONOSUPPORT)
+    text += ": the kernel has no CAN J1939 support loaded; modprobe can-j1939";
+  else if (err == ENODEV)
+    text += ": no interface " + ifname;
+  return text;
 }
 
 bool is_link_down_errno(int err) { return err == ENETDOWN || err == ENODEV || err == ENXIO; }
@@ -163,7 +178,8 @@ void J1939Sender::open_socket(double now_s) {
     if (reopen_.failed()) {
       char text[64];
       std::snprintf(text, sizeof text, "; retrying every %g s", reopen_.retry_interval_s());
-      log("no J1939 socket (" + errno_text(-fd) + ")" + text);
+      log("no J1939 socket on " + params_.interface + " (" +
+          open_error_text(-fd, params_.interface) + ")" + text);
     }
     return;
   }
@@ -230,7 +246,8 @@ bool J1939Sender::rebind(std::uint8_t address) {
     ++counters_.open_failures;
     counters_.last_errno = -fd;
     reopen_.went_down(now_s_);
-    log("cannot bind address " + std::to_string(address) + " (" + errno_text(-fd) + ")");
+    log("cannot bind address " + std::to_string(address) + " (" +
+        open_error_text(-fd, params_.interface) + ")");
     return false;
   }
   fd_ = fd;

@@ -2,9 +2,13 @@
 // J1939Sender on an injected bus: claim before data, answers to requests, losing the
 // address (move or stop), health in the status bits, and counted socket faults.
 #include <gtest/gtest.h>
+#include <linux/can.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <deque>
 #include <vector>
 
@@ -255,4 +259,31 @@ TEST(J1939Sender, SocketFaultsAreCountedAndTheSocketRetried) {
   run(&s, &seq, 1.32, 2);
   EXPECT_EQ(s.stats_json()["state"], "down");
   EXPECT_EQ(bus.closes, 1);
+}
+
+TEST(J1939Sender, AKernelWithoutJ1939IsNamedWithTheModuleToLoad) {
+  // socket(PF_CAN, SOCK_DGRAM, CAN_J1939) fails with EAFNOSUPPORT without can.ko and
+  // EPROTONOSUPPORT without can-j1939.ko (net/can/af_can.c).
+  for (const int err : {EAFNOSUPPORT, EPROTONOSUPPORT}) {
+    FakeBus bus;
+    bus.open_result = -err;
+    std::vector<std::string> logs;
+    io::J1939Sender s(
+        ssi2_only(), [&logs](std::string_view l) { logs.emplace_back(l); }, &bus);
+    s.on_poll(0.0);
+    ASSERT_EQ(logs.size(), 1u);
+    EXPECT_NE(logs[0].find("modprobe can-j1939"), std::string::npos) << logs[0];
+    EXPECT_NE(logs[0].find(std::strerror(err)), std::string::npos) << logs[0];
+  }
+}
+
+TEST(J1939Sender, AMissingModuleIsNotHiddenByAMissingInterface) {
+  // What this kernel says to a J1939 socket, probed directly: with the module the
+  // missing interface is the error (ENODEV), without it the module's errno.
+  const int probe = ::socket(PF_CAN, SOCK_DGRAM | SOCK_CLOEXEC, CAN_J1939);
+  const int want = probe >= 0 ? ENODEV : errno;
+  if (probe >= 0) ::close(probe);
+  const int fd = io::linux_j1939_socket_ops().open("nosuchcan9", 0, 0x80);
+  if (fd >= 0) ::close(fd);
+  EXPECT_EQ(fd, -want) << std::strerror(want);
 }
