@@ -27,14 +27,12 @@ struct SocketServer::Client {
   unsigned uid = 0;           // of the peer (SO_PEERCRED)
   bool admin = false;         // root or the daemon's own uid: not counted per user
   double last_command_s = 0;  // CLOCK_MONOTONIC of the connect or the last command, s
-  double reload_tokens = kReloadBurst;
-  double reload_refill_s = 0;  // CLOCK_MONOTONIC of the last refill, s
-  std::string in;              // bytes of the command line not yet complete
-  std::string out;             // backlog not yet accepted by the kernel, <= send_buffer_bytes
-  bool want_out = false;       // EPOLLOUT registered
-  bool paused = false;         // backlog full: input not read until flush() makes room
-  bool queued = false;         // stream messages in out not yet offered to the kernel
-  bool closed = false;         // swept after the current event batch
+  std::string in;             // bytes of the command line not yet complete
+  std::string out;            // backlog not yet accepted by the kernel, <= send_buffer_bytes
+  bool want_out = false;      // EPOLLOUT registered
+  bool paused = false;        // backlog full: input not read until flush() makes room
+  bool queued = false;        // stream messages in out not yet offered to the kernel
+  bool closed = false;        // swept after the current event batch
   RateGate watch = rate_gate_off();
   RateGate raw = rate_gate_off();
   double watch_rate_hz = 0.0;  // effective, 0 = off
@@ -266,12 +264,21 @@ std::string SocketServer::admission_refusal(unsigned uid, bool admin, bool* per_
   return "too many clients (max_clients " + std::to_string(params_.max_clients) + ")";
 }
 
-bool SocketServer::take_reload_token(Client* c, double now_s) {
-  c->reload_tokens =
-      std::min(kReloadBurst, c->reload_tokens + (now_s - c->reload_refill_s) / kReloadInterval_s);
-  c->reload_refill_s = now_s;
-  if (c->reload_tokens < 1.0) return false;
-  c->reload_tokens -= 1.0;
+bool SocketServer::take_reload_token(unsigned uid, double now_s) {
+  const auto refill = [now_s](ReloadBucket* b) {
+    b->tokens = std::min(kReloadBurst, b->tokens + (now_s - b->refill_s) / kReloadInterval_s);
+    b->refill_s = now_s;
+  };
+  // Full buckets are forgotten, so the map holds only the uids that reloaded lately.
+  for (auto it = reload_buckets_.begin(); it != reload_buckets_.end();) {
+    refill(&it->second);
+    it = it->first != uid && it->second.tokens >= kReloadBurst ? reload_buckets_.erase(it)
+                                                               : std::next(it);
+  }
+  ReloadBucket& b =
+      reload_buckets_.try_emplace(uid, ReloadBucket{kReloadBurst, now_s}).first->second;
+  if (b.tokens < 1.0) return false;
+  b.tokens -= 1.0;
   return true;
 }
 
@@ -306,7 +313,6 @@ void SocketServer::accept_clients() {
     c->uid = uid;
     c->admin = admin;
     c->last_command_s = mono_s();
-    c->reload_refill_s = c->last_command_s;
     c->out.reserve(std::min<std::size_t>(params_.send_buffer_bytes, 64 * 1024));
     epoll_event ev{};
     ev.events = EPOLLIN | EPOLLRDHUP;
@@ -429,7 +435,7 @@ void SocketServer::handle_command(Client* c, const Command& cmd) {
         send_error(c, "reload not supported");
         return;
       }
-      if (!take_reload_token(c, c->last_command_s)) {
+      if (!take_reload_token(c->uid, c->last_command_s)) {
         ++counters_.reloads_refused;
         char msg[96];
         std::snprintf(msg, sizeof msg, "reload refused: at most one per %g s (burst %g)",

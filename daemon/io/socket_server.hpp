@@ -22,6 +22,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -61,8 +62,9 @@ struct SocketServerCallbacks {
 // Connections of root and of the daemon's own uid beyond max_clients: the operator's
 // "stats" always finds a slot.
 inline constexpr int kAdminSlots = 2;
-// "reload" per connection: a burst of kReloadBurst, then one per kReloadInterval_s; a
-// reload beyond gets ERROR (it would read files, stall the I/O thread and log a line).
+// "reload" per uid (SO_PEERCRED), across all its connections, so that reconnecting does
+// not reset it: a burst of kReloadBurst, then one per kReloadInterval_s; a reload beyond
+// gets ERROR (it would read files, stall the I/O thread and log a line).
 inline constexpr double kReloadBurst = 3.0;
 inline constexpr double kReloadInterval_s = 1.0;
 
@@ -72,7 +74,7 @@ struct SocketServerCounters {
   std::uint64_t rejected = 0;           // closed at once because of max_clients
   std::uint64_t rejected_per_user = 0;  // closed at once because of max_clients_per_user
   std::uint64_t idle_closed = 0;        // closed after idle_timeout_s without a command
-  std::uint64_t reloads_refused = 0;    // "reload" beyond a connection's rate
+  std::uint64_t reloads_refused = 0;    // "reload" beyond its uid's rate
   std::uint64_t disconnects = 0;        // closed connections (any reason)
   std::uint64_t commands = 0;           // command lines answered
   std::uint64_t errors = 0;             // ERROR replies plus socket errors
@@ -159,7 +161,7 @@ class SocketServer final : public Output {
   void accept_clients();
   std::string admission_refusal(unsigned uid, bool admin, bool* per_user) const;
   void close_idle(double now_s);
-  bool take_reload_token(Client* c, double now_s);
+  bool take_reload_token(unsigned uid, double now_s);
   void handle_client_event(Client* c, std::uint32_t events);
   void read_client(Client* c);
   void handle_line(Client* c, std::string_view line);
@@ -187,6 +189,12 @@ class SocketServer final : public Output {
   bool have_latest_ = false;
   bool any_queued_ = false;  // some client holds stream messages not yet sent
   SocketServerCounters counters_;
+  // A uid's reload token bucket; dropped once full again (the uid is back at its burst).
+  struct ReloadBucket {
+    double tokens = kReloadBurst;
+    double refill_s = 0.0;  // CLOCK_MONOTONIC of the last refill, s
+  };
+  std::map<unsigned, ReloadBucket> reload_buckets_;
 };
 
 }  // namespace att::io

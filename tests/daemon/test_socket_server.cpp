@@ -603,7 +603,7 @@ TEST_F(SocketServerTest, IdleClientsAreClosedStreamingAndActiveOnesAreNot) {
   EXPECT_EQ(server_->counters().idle_closed, 1u);
 }
 
-TEST_F(SocketServerTest, ReloadsAreRateLimitedPerClient) {
+TEST_F(SocketServerTest, ReloadsAreRateLimitedPerUidAcrossConnections) {
   int calls = 0;
   SocketServerCallbacks cb;
   cb.reload = [&] {
@@ -625,8 +625,12 @@ TEST_F(SocketServerTest, ReloadsAreRateLimitedPerClient) {
   EXPECT_EQ(ok, 3);  // the burst, within well under a second
   EXPECT_EQ(refused, 7);
   EXPECT_EQ(server_->counters().reloads_refused, 7u);
-  EXPECT_EQ(command(b, R"({"cmd":"reload"})").at("class"), "RELOAD");  // b has its own
-  EXPECT_EQ(calls, 4);
+  // b is the same uid (this process): the same bucket, empty; a new connection too.
+  EXPECT_EQ(command(b, R"({"cmd":"reload"})").at("class"), "ERROR");
+  const auto c = connect_peer();
+  EXPECT_EQ(command(c, R"({"cmd":"reload"})").at("class"), "ERROR");
+  EXPECT_EQ(server_->counters().reloads_refused, 9u);
+  EXPECT_EQ(calls, 3);
 }
 
 TEST_F(SocketServerTest, AReplyLargerThanTheBacklogCapArrivesWhole) {
