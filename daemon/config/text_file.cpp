@@ -7,10 +7,19 @@
 
 #include <cerrno>
 #include <cstring>
+#include <string>
 
 namespace att {
 
-bool read_regular_file(const std::string& path, std::string* text, std::string* error) {
+std::string size_limit_text(std::size_t bytes) {
+  if (bytes >= (std::size_t{1} << 20) && bytes % (std::size_t{1} << 20) == 0)
+    return std::to_string(bytes >> 20) + " MiB";
+  if (bytes >= 1024 && bytes % 1024 == 0) return std::to_string(bytes >> 10) + " KiB";
+  return std::to_string(bytes) + " bytes";
+}
+
+bool read_regular_file(const std::string& path, std::string* text, std::string* error,
+                       std::size_t max_bytes) {
   auto fail = [&](const std::string& what) {
     if (error) *error = path + ": " + what;
     return false;
@@ -23,6 +32,13 @@ bool read_regular_file(const std::string& path, std::string* text, std::string* 
     ::close(fd);
     return fail("not a regular file");
   }
+  const auto too_big = [&](unsigned long long size) {
+    ::close(fd);
+    return fail(std::to_string(size) + " bytes, more than the " + size_limit_text(max_bytes) +
+                " limit for this file");
+  };
+  if (static_cast<unsigned long long>(st.st_size) > max_bytes)
+    return too_big(static_cast<unsigned long long>(st.st_size));
   text->clear();
   char buf[4096];
   for (;;) {
@@ -35,6 +51,8 @@ bool read_regular_file(const std::string& path, std::string* text, std::string* 
     }
     if (n == 0) break;
     text->append(buf, static_cast<std::size_t>(n));
+    // A file that grows while it is read is held to the same limit.
+    if (text->size() > max_bytes) return too_big(text->size());
   }
   ::close(fd);
   return true;

@@ -14,7 +14,9 @@ A TOML file. Every key is optional; each entry below shows the key with its defa
 Unknown keys, wrong types and out-of-range values are refused with
 _file_:_line_: _key_: _reason_, and the daemon does not start (check a file with
 *attituded --check-config --config* _FILE_). The shipped file documents every key with
-its default. A key's last word is its unit: hz (hertz), s (seconds), dps (degrees per
+its default. This file and the tempcal file may be at most 1 MiB each (far above any
+real one): a larger one is refused by its size, before it is read, with
+_file_: _N_ bytes, more than the 1 MiB limit for this file. A key's last word is its unit: hz (hertz), s (seconds), dps (degrees per
 second), g (standard gravity), c (degrees Celsius).
 
 A reload (*SIGHUP* or *attitudectl reload*) re-reads the tempcal file and the
@@ -175,7 +177,7 @@ The simulator, used when *sensor.driver* = "sim".
 
 *replay_file* = ""
 	Raw CSV (t_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps,temp_c) for "replay"; required
-	then.
+	then. Read into memory whole at start: at most 256 MiB (about 4 million rows).
 
 *roll_deg* = 0.0
 	Static roll for "rest" and "ramp", degrees, -180 to 180.

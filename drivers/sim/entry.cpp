@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "entry.hpp"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
@@ -9,6 +11,7 @@
 #include "config_path.hpp"
 #include "csv.hpp"
 #include "since_start_clock.hpp"
+#include "text_file.hpp"
 #include "toml_reader.hpp"
 
 namespace att::sim {
@@ -46,6 +49,16 @@ bool read_replay_file(const std::string& path, std::vector<ImuSample>* samples,
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) {
     *error = "sensor.sim.replay_file: " + path + ": " + std::strerror(errno);
+    return false;
+  }
+  // Held in memory whole: refused past kMaxReplayFileBytes before a byte is read.
+  struct stat st {};
+  if (::fstat(::fileno(f), &st) == 0 && S_ISREG(st.st_mode) &&
+      static_cast<unsigned long long>(st.st_size) > kMaxReplayFileBytes) {
+    std::fclose(f);
+    *error = "sensor.sim.replay_file: " + path + ": " + std::to_string(st.st_size) +
+             " bytes, more than the " + size_limit_text(kMaxReplayFileBytes) +
+             " limit for this file";
     return false;
   }
   RawCsvReader reader(f, path);

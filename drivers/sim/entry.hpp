@@ -5,6 +5,7 @@
 // (scenario.hpp) and injects faults. Its keys are in [sensor.sim] and
 // [sensor.sim.faults]; the chip's own keys (ranges, dlpf_hz, whoami, ...) are the
 // MPU-6050's, in [sensor].
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -18,6 +19,10 @@ class TomlSection;
 }
 
 namespace att::sim {
+
+// sensor.sim.replay_file is read into memory whole at start: 256 MiB (about 4 million
+// rows, 5.8 h at 200 Hz) at most.
+inline constexpr std::size_t kMaxReplayFileBytes = std::size_t{256} << 20;
 
 // [sensor.sim]: the scenario the simulated chip senses, and its faults.
 struct SimConfig {

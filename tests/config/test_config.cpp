@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
 // The config parser: defaults, partial files, and errors that name file, line and key.
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
 
 #include <algorithm>
 #include <fstream>
@@ -14,6 +17,7 @@
 #include "drivers/qmc5883l/entry.hpp"
 #include "drivers/sim/entry.hpp"
 #include "drivers/sim/mag_entry.hpp"
+#include "tempcal_file.hpp"
 
 using namespace att;
 
@@ -186,6 +190,53 @@ TEST(Config, ADirectoryIsNotAConfigFile) {
   EXPECT_FALSE(load_config("/tmp", &errs));
   ASSERT_EQ(errs.size(), 1u);
   EXPECT_EQ(errs[0].message, "/tmp: not a regular file");
+}
+
+// A sparse file of the given size (no disk used), removed by the destructor.
+struct SparseFile {
+  std::string path;
+  explicit SparseFile(off_t size) {
+    char p[] = "/tmp/att-big-XXXXXX";
+    const int fd = ::mkstemp(p);
+    path = p;
+    if (fd >= 0) {
+      if (::ftruncate(fd, size) != 0) path.clear();
+      ::close(fd);
+    }
+  }
+  ~SparseFile() { ::unlink(path.c_str()); }
+};
+
+TEST(Config, AFilePastTheOneMebibyteLimitIsRefusedBeforeItIsRead) {
+  // A sparse 2 GiB file: read, it would take 2 GiB of memory and the parser's time; the
+  // limit (text_file.hpp, 1 MiB) refuses it by its size, naming the file and the limit.
+  for (const off_t size : {off_t{2} << 30, (off_t{1} << 20) + 1}) {
+    SparseFile big(size);
+    ASSERT_FALSE(big.path.empty());
+    const std::string want =
+        big.path + ": " + std::to_string(size) + " bytes, more than the 1 MiB limit for this file";
+    std::vector<ConfigError> errs;
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_FALSE(load_config(big.path, &errs));
+    std::string err;
+    EXPECT_FALSE(load_tempcal(big.path, &err));
+    const double took_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_EQ(errs.size(), 1u);
+    EXPECT_EQ(errs[0].message, want);
+    EXPECT_EQ(err, want);
+    EXPECT_LT(took_s, 1.0) << "read before it was refused";
+  }
+}
+
+TEST(Config, AFileAtTheLimitIsRead) {
+  // Exactly 1 MiB of NULs: read, and refused by the TOML parser (not by its size).
+  SparseFile edge(off_t{1} << 20);
+  std::vector<ConfigError> errs;
+  EXPECT_FALSE(load_config(edge.path, &errs));
+  ASSERT_FALSE(errs.empty());
+  EXPECT_EQ(errs[0].message.find("limit"), std::string::npos) << errs[0].message;
+  EXPECT_EQ(errs[0].message.rfind(edge.path + ":1: ", 0), 0u) << errs[0].message;
 }
 
 // The shipped example is the documentation: it must parse, and every value it shows

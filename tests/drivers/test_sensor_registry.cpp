@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 // The driver registry (sensor.driver names to factories) and the generic counter table
 // that STATS encodes without naming a chip.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -112,6 +114,30 @@ TEST(SensorRegistry, TheSimFactoryGivesARunningDriverWithTheChipsSettings) {
   EXPECT_NEAR(b.samples[0].accel_g.z(), 1.0, 5.0 * sigma_g);
   EXPECT_EQ(b.flags, 0u);
   ASSERT_NE(sim::simulated_chip(*d), nullptr);
+}
+
+TEST(SensorRegistry, AReplayFilePastItsLimitIsRefusedBeforeItIsRead) {
+  // A sparse file one byte past the documented 256 MiB: refused by its size, naming the
+  // key, the file and the limit (read, it would take the memory and seconds).
+  char path[] = "/tmp/att-replay-XXXXXX";
+  const int fd = ::mkstemp(path);
+  ASSERT_GE(fd, 0);
+  const off_t size = (off_t{256} << 20) + 1;
+  ASSERT_EQ(::ftruncate(fd, size), 0);
+  ::close(fd);
+  SensorDriverConfigs configs;
+  sim::SimConfig& sim = configs.edit<sim::SimConfig>("sim");
+  sim.scenario = "replay";
+  sim.replay_file = path;
+  std::string err;
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(make_sensor_driver("sim", defaults_setup(configs), &err), nullptr);
+  const double took_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ::unlink(path);
+  EXPECT_EQ(err, "sensor.sim.replay_file: " + std::string(path) + ": " + std::to_string(size) +
+                     " bytes, more than the 256 MiB limit for this file");
+  EXPECT_LT(took_s, 1.0) << "read before it was refused";
 }
 
 // The driver the daemon gets from the registry passes the data-ready edge on to the chip:
