@@ -18,6 +18,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <thread>
 
 #include "config_path.hpp"
 #include "drivers/mag_registry.hpp"
@@ -313,6 +314,16 @@ std::string tempcal_contents(const TempcalState& t) {
   return o;
 }
 
+// The first of a file's error lines, and how many more there are: a reply and a log
+// line of one error, not of every line of a 1 MiB file.
+std::string first_line(const std::string& errors) {
+  const std::size_t nl = errors.find('\n');
+  if (nl == std::string::npos) return errors;
+  const auto more =
+      std::count(errors.begin() + static_cast<std::ptrdiff_t>(nl), errors.end(), '\n');
+  return errors.substr(0, nl) + " (and " + std::to_string(more) + " more)";
+}
+
 struct Daemon {
   Config cfg;
   std::string config_path;
@@ -362,8 +373,9 @@ struct Daemon {
   }
 
   // Builds pipeline parameters from a config; a configured but bad tempcal file is
-  // reported in *state and the pipeline runs without compensation, flagged.
-  PipelineParams params_for(const Config& c, TempcalState* state) {
+  // reported in *state and the pipeline runs without compensation, flagged. Reads only
+  // its arguments and the files: a reload runs it on its own thread.
+  static PipelineParams params_for(const Config& c, TempcalState* state) {
     Tempcal cal;
     state->file = resolve_config_path(c.source, c.tempcal.file);
     state->error.clear();
@@ -376,46 +388,97 @@ struct Daemon {
     return pipeline_params(c, cal, invalid);
   }
 
-  io::ReloadResult reload() {
-    if (config_path.empty()) return {false, "no config file to reload", {}};
+  // A reload in two halves. Its files are read and parsed on a thread of its own (a
+  // 1 MiB file costs the TOML parser most of a second, which on the I/O thread would
+  // stop every output); the I/O thread, woken by reload_fd, then hands the parameters
+  // to the loop and answers once the loop has taken them.
+  struct ReloadJob {
+    io::ReloadDone done;  // empty for SIGHUP
+    Config base;          // the running config, copied when the reload began
+    // Set by the thread:
+    std::optional<Config> fresh;
     std::vector<ConfigError> errs;
-    auto fresh = load_config(config_path, &errs);
-    if (!fresh) {
-      std::string m = "reload refused, old settings kept: " + errs.front().message;
-      log::write(log::err, "%s", m.c_str());
-      return {false, m, {}};
-    }
+    std::vector<std::string> not_applied;
+    std::optional<Config> next;
+    TempcalState st;
+    std::unique_ptr<PipelineParams> params;
+    std::thread thread;
+    bool posted = false;    // the loop was handed the parameters ...
+    double posted_s = 0.0;  // ... at this CLOCK_MONOTONIC, s
+  };
+  std::unique_ptr<ReloadJob> reload_job;  // null: no reload running
+  int reload_fd = -1;                     // eventfd: the reload thread is done
+  static constexpr double kReloadAckTimeout_s = 0.2;
+
+  static void parse_reload(const std::string& path, ReloadJob* job) {
+    job->fresh = load_config(path, &job->errs);
+    if (!job->fresh) return;
     // Only [filter] and [tempcal] change a running daemon; the other keys that changed
     // are named to the client and in the log.
-    std::vector<std::string> not_applied;
-    for (std::string& k : changed_keys(cfg.settings, fresh->settings))
-      if (!reload_applies(k)) not_applied.push_back(std::move(k));
-    Config next = cfg;
-    apply_reload(*fresh, &next);
-    TempcalState st;
-    auto params = std::make_unique<PipelineParams>(params_for(next, &st));
-    if (!st.error.empty()) {
-      std::string m = "reload refused, old settings kept: tempcal: " + st.error;
+    for (std::string& k : changed_keys(job->base.settings, job->fresh->settings))
+      if (!reload_applies(k)) job->not_applied.push_back(std::move(k));
+    job->next = job->base;
+    apply_reload(*job->fresh, &*job->next);
+    job->params = std::make_unique<PipelineParams>(params_for(*job->next, &job->st));
+  }
+
+  void reload(io::ReloadDone done) {
+    const auto answer = [&done](io::ReloadResult r) {
+      if (done) done(std::move(r));
+    };
+    if (config_path.empty()) return answer({false, "no config file to reload", {}});
+    if (reload_job) return answer({false, "a reload is already in progress", {}});
+    reload_job = std::make_unique<ReloadJob>();
+    reload_job->done = std::move(done);
+    reload_job->base = cfg;
+    reload_job->thread = std::thread([path = config_path, job = reload_job.get(), fd = reload_fd] {
+      parse_reload(path, job);
+      const std::uint64_t one = 1;
+      [[maybe_unused]] const ssize_t n = ::write(fd, &one, sizeof one);
+    });
+  }
+
+  // On the I/O thread once the reload thread is done: refuse, or hand the parameters over.
+  void reload_parsed(double now_s) {
+    ReloadJob& job = *reload_job;
+    job.thread.join();
+    const auto refuse = [this](const std::string& why) {
+      const std::string m = "reload refused, old settings kept: " + why;
       log::write(log::err, "%s", m.c_str());
-      return {false, m, {}};
-    }
+      io::ReloadDone done = std::move(reload_job->done);
+      reload_job.reset();
+      if (done) done({false, m, {}});
+    };
+    if (!job.fresh) return refuse(job.errs.front().message);
+    if (!job.st.error.empty()) return refuse("tempcal: " + first_line(job.st.error));
     delete loop->take_retired();  // the slot the loop hands the replaced parameters back in
-    if (!loop->post_params(params.get())) return {false, "a reload is already in progress", {}};
-    (void)params.release();  // owned by the loop until it comes back through take_retired()
-    // Answer once the loop runs with the new settings (next tick), so that a client's
-    // next "get" already shows them. Bounded: a stalled loop does not stall the I/O side.
-    for (int i = 0; i < 200 && !loop->params_taken(); ++i) {
-      timespec ts{0, 1'000'000};
-      nanosleep(&ts, nullptr);
+    if (!loop->post_params(job.params.get())) {
+      io::ReloadDone done = std::move(job.done);
+      reload_job.reset();
+      if (done) done({false, "a reload is already in progress", {}});
+      return;
     }
-    cfg = std::move(next);
-    tempcal = st;
+    (void)job.params.release();  // owned by the loop until it comes back through take_retired()
+    job.posted = true;
+    job.posted_s = now_s;
+    cfg = std::move(*job.next);
+    tempcal = job.st;
     std::string skipped;
-    for (const std::string& k : not_applied) skipped += (skipped.empty() ? "" : ", ") + k;
+    for (const std::string& k : job.not_applied) skipped += (skipped.empty() ? "" : ", ") + k;
     log::write(log::notice, "reloaded %s: filter settings and tempcal %s%s%s", config_path.c_str(),
-               st.loaded ? st.file.c_str() : "(none: drift not compensated)",
+               job.st.loaded ? job.st.file.c_str() : "(none: drift not compensated)",
                skipped.empty() ? "" : "; not applied until a restart: ", skipped.c_str());
-    return {true, {}, std::move(not_applied)};
+  }
+
+  // Answer once the loop runs with the new settings (next tick), so that a client's next
+  // "get" already shows them. Bounded: a stalled loop does not hold the answer back.
+  void reload_answer_when_taken(double now_s) {
+    if (!reload_job || !reload_job->posted) return;
+    if (!loop->params_taken() && now_s < reload_job->posted_s + kReloadAckTimeout_s) return;
+    io::ReloadDone done = std::move(reload_job->done);
+    std::vector<std::string> not_applied = std::move(reload_job->not_applied);
+    reload_job.reset();
+    if (done) done({true, {}, std::move(not_applied)});
   }
 
   // Drain timer (see setup()). After the sample of time t the next one is due at about
@@ -447,6 +510,10 @@ struct Daemon {
   }
   void rearm_drain(double now_s) {
     const double period_s = 1.0 / cfg.loop.rate_hz;
+    if (reload_job && reload_job->posted) {  // until the loop takes the reload's parameters
+      arm_drain(now_s + period_s);
+      return;
+    }
     const double due_s = last_sample_t_s + period_s;
     if (last_sample_t_s > 0.0 && now_s < due_s + kDrainMargin_s)
       // No later than periodic()'s next deadline (watchdog ping, STATUS).
@@ -572,7 +639,7 @@ bool Daemon::setup(std::string* error) {
   env.log = [](std::string_view m) {
     log::write(log::warning, "%.*s", static_cast<int>(m.size()), m.data());
   };
-  env.reload = [this] { return reload(); };
+  env.reload = [this](io::ReloadDone done) { reload(std::move(done)); };
   env.config = [this] { return io::config_line(config_path, cfg.settings); };
   if (!make_outputs(output_registry(), cfg, env, &outputs, error)) return false;
   stats = {
@@ -613,8 +680,10 @@ bool Daemon::setup(std::string* error) {
     ev.data.fd = fd;
     epoll_ctl(epfd, EPOLL_CTL_ADD, fd, &ev);
   };
+  reload_fd = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
   add(sigfd);
   add(timerfd);
+  add(reload_fd);
   for (const auto& out : outputs)
     if (out->poll_fd() >= 0) add(out->poll_fd());
 
@@ -682,12 +751,16 @@ void Daemon::io_loop() {
         while (read(sigfd, &si, sizeof si) == static_cast<ssize_t>(sizeof si)) {
           if (si.ssi_signo == SIGHUP) {
             log::write(log::notice, "SIGHUP: reloading");
-            reload();
+            reload({});
           } else {
             log::write(log::notice, "%s: stopping", strsignal(static_cast<int>(si.ssi_signo)));
             return;
           }
         }
+      } else if (fd == reload_fd) {
+        std::uint64_t count = 0;
+        if (read(reload_fd, &count, sizeof count) == static_cast<ssize_t>(sizeof count))
+          reload_parsed(mono_s());
       } else if (fd == timerfd) {
         std::uint64_t expirations = 0;
         ssize_t rc = read(timerfd, &expirations, sizeof expirations);
@@ -700,6 +773,7 @@ void Daemon::io_loop() {
     const double now = mono_s();
     for (const auto& out : outputs) out->on_poll(now);
     periodic(now);
+    reload_answer_when_taken(now);
     rearm_drain(now);
   }
 }
@@ -707,6 +781,8 @@ void Daemon::io_loop() {
 void Daemon::shutdown() {
   sd_notify(0, "STOPPING=1");
   if (loop) loop->stop();
+  if (reload_job && reload_job->thread.joinable()) reload_job->thread.join();  // unanswered
+  reload_job.reset();
   for (const auto& out : outputs) out->shutdown();  // closes fds, removes the socket file
   outputs.clear();
   if (loop) delete loop->take_retired();

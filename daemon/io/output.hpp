@@ -32,12 +32,18 @@ struct ReloadResult {
   std::vector<std::string> not_applied;  // changed keys that need a restart (when ok)
 };
 
+// Called once with a reload's result, on the I/O thread, when it is known.
+using ReloadDone = std::function<void(ReloadResult)>;
+// Starts a reload; the files are read and parsed off the I/O thread, and `done` gets
+// the result later (or at once, when it is refused before any work).
+using ReloadFn = std::function<void(ReloadDone)>;
+
 // What the daemon hands every output's factory.
 struct OutputEnv {
-  double loop_rate_hz = 200.0;           // rate of on_sample calls ([loop] rate_hz), Hz
-  LogFn log;                             // warnings, to the journal; may be empty
-  std::function<ReloadResult()> reload;  // a client's "reload", for outputs taking commands
-  std::function<std::string()> config;   // a client's "config": the CONFIG line
+  double loop_rate_hz = 200.0;          // rate of on_sample calls ([loop] rate_hz), Hz
+  LogFn log;                            // warnings, to the journal; may be empty
+  ReloadFn reload;                      // a client's "reload", for outputs taking commands
+  std::function<std::string()> config;  // a client's "config": the CONFIG line
 };
 
 class Output {

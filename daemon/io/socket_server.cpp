@@ -24,15 +24,17 @@ namespace att::io {
 
 struct SocketServer::Client {
   int fd = -1;
-  unsigned uid = 0;           // of the peer (SO_PEERCRED)
-  bool admin = false;         // root or the daemon's own uid: not counted per user
-  double last_command_s = 0;  // CLOCK_MONOTONIC of the connect or the last command, s
-  std::string in;             // bytes of the command line not yet complete
-  std::string out;            // backlog not yet accepted by the kernel, <= send_buffer_bytes
-  bool want_out = false;      // EPOLLOUT registered
-  bool paused = false;        // backlog full: input not read until flush() makes room
-  bool queued = false;        // stream messages in out not yet offered to the kernel
-  bool closed = false;        // swept after the current event batch
+  std::uint64_t id = 0;          // unique for the server's life: a late reload answer finds it
+  unsigned uid = 0;              // of the peer (SO_PEERCRED)
+  bool admin = false;            // root or the daemon's own uid: not counted per user
+  double last_command_s = 0;     // CLOCK_MONOTONIC of the connect or the last command, s
+  std::string in;                // bytes of the command line not yet complete
+  std::string out;               // backlog not yet accepted by the kernel, <= send_buffer_bytes
+  bool want_out = false;         // EPOLLOUT registered
+  bool paused = false;           // backlog full: input not read until flush() makes room
+  bool queued = false;           // stream messages in out not yet offered to the kernel
+  bool closed = false;           // swept after the current event batch
+  bool awaiting_reload = false;  // its "reload" is running: its next commands wait
   RateGate watch = rate_gate_off();
   RateGate raw = rate_gate_off();
   double watch_rate_hz = 0.0;  // effective, 0 = off
@@ -282,6 +284,22 @@ bool SocketServer::take_reload_token(unsigned uid, double now_s) {
   return true;
 }
 
+// A reload's answer, now or later: to its client if still connected, whose waiting
+// commands are then answered.
+void SocketServer::finish_reload(std::uint64_t client_id, const ReloadResult& r) {
+  const auto it = std::find_if(clients_.begin(), clients_.end(),
+                               [client_id](const auto& c) { return c->id == client_id; });
+  if (it == clients_.end() || (*it)->closed) return;
+  Client* c = it->get();
+  c->awaiting_reload = false;
+  if (r.ok)
+    send_line(c, reload_ok_line(r.not_applied));
+  else
+    send_error(c, r.message.empty() ? "reload failed" : r.message);
+  // Called from within handle_lines (the callback answered at once): it goes on by itself.
+  if (!calling_reload_ && !c->closed) handle_lines(c);
+}
+
 void SocketServer::accept_clients() {
   for (;;) {
     const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
@@ -310,6 +328,7 @@ void SocketServer::accept_clients() {
     }
     auto c = std::make_unique<Client>();
     c->fd = fd;
+    c->id = next_client_id_++;
     c->uid = uid;
     c->admin = admin;
     c->last_command_s = mono_s();
@@ -364,7 +383,7 @@ void SocketServer::read_client(Client* c) {
 void SocketServer::handle_lines(Client* c) {
   std::size_t start = 0;
   for (;;) {
-    if (c->out.size() >= params_.send_buffer_bytes) break;
+    if (c->out.size() >= params_.send_buffer_bytes || c->awaiting_reload) break;
     const std::size_t nl = c->in.find('\n', start);
     const std::size_t len = (nl == std::string::npos ? c->in.size() : nl) - start;
     if (len > params_.max_line_bytes) {
@@ -379,7 +398,7 @@ void SocketServer::handle_lines(Client* c) {
     if (c->closed) return;
   }
   c->in.erase(0, start);
-  const bool full = c->out.size() >= params_.send_buffer_bytes;
+  const bool full = c->out.size() >= params_.send_buffer_bytes || c->awaiting_reload;
   if (full != c->paused) {
     c->paused = full;
     update_events(c);
@@ -443,12 +462,16 @@ void SocketServer::handle_command(Client* c, const Command& cmd) {
         send_error(c, msg);
         return;
       }
-      const ReloadResult r = callbacks_.reload();
-      if (r.ok) {
-        send_line(c, reload_ok_line(r.not_applied));
-      } else {
-        send_error(c, r.message.empty() ? "reload failed" : r.message);
+      c->awaiting_reload = true;
+      calling_reload_ = true;
+      try {
+        callbacks_.reload([this, id = c->id](ReloadResult r) { finish_reload(id, r); });
+      } catch (...) {
+        calling_reload_ = false;
+        c->awaiting_reload = false;
+        throw;
       }
+      calling_reload_ = false;
       return;
     }
     case CommandKind::config:

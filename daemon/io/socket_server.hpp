@@ -54,7 +54,8 @@ struct SocketServerParams {
 };
 
 struct SocketServerCallbacks {
-  std::function<ReloadResult()> reload;       // "reload"; empty: ERROR "not supported"
+  ReloadFn reload;  // "reload"; empty: ERROR "not supported". The client's next commands
+                    // wait for its answer, so replies stay in order.
   std::function<void(std::string_view)> log;  // warnings; may be empty
   std::function<std::string()> config;        // "config": the CONFIG line; empty: ERROR
 };
@@ -64,7 +65,7 @@ struct SocketServerCallbacks {
 inline constexpr int kAdminSlots = 2;
 // "reload" per uid (SO_PEERCRED), across all its connections, so that reconnecting does
 // not reset it: a burst of kReloadBurst, then one per kReloadInterval_s; a reload beyond
-// gets ERROR (it would read files, stall the I/O thread and log a line).
+// gets ERROR (each reads and parses files and logs a line).
 inline constexpr double kReloadBurst = 3.0;
 inline constexpr double kReloadInterval_s = 1.0;
 
@@ -162,6 +163,7 @@ class SocketServer final : public Output {
   std::string admission_refusal(unsigned uid, bool admin, bool* per_user) const;
   void close_idle(double now_s);
   bool take_reload_token(unsigned uid, double now_s);
+  void finish_reload(std::uint64_t client_id, const ReloadResult& r);
   void handle_client_event(Client* c, std::uint32_t events);
   void read_client(Client* c);
   void handle_line(Client* c, std::string_view line);
@@ -195,6 +197,8 @@ class SocketServer final : public Output {
     double refill_s = 0.0;  // CLOCK_MONOTONIC of the last refill, s
   };
   std::map<unsigned, ReloadBucket> reload_buckets_;
+  std::uint64_t next_client_id_ = 1;
+  bool calling_reload_ = false;  // inside callbacks_.reload: a `done` called at once
 };
 
 }  // namespace att::io

@@ -469,9 +469,9 @@ TEST_F(SocketServerTest, ReloadOkAndError) {
   int calls = 0;
   ReloadResult next_result{true, "", {}};
   SocketServerCallbacks cb;
-  cb.reload = [&] {
+  cb.reload = [&](ReloadDone done) {
     ++calls;
-    return next_result;
+    done(next_result);
   };
   start(cb);
   const auto c = connect_peer();
@@ -483,6 +483,37 @@ TEST_F(SocketServerTest, ReloadOkAndError) {
   EXPECT_EQ(bad.at("class"), "ERROR");
   EXPECT_EQ(bad.at("message"), "attituded.toml:3: filter.tau_s: must be > 0");
   EXPECT_EQ(calls, 2);
+}
+
+TEST_F(SocketServerTest, ALaterReloadAnswerKeepsTheRepliesInOrder) {
+  // The daemon answers a reload once its files are parsed off the I/O thread: the
+  // server serves others meanwhile, and the client's next command waits for the answer.
+  ReloadDone pending;
+  SocketServerCallbacks cb;
+  cb.reload = [&](ReloadDone done) { pending = std::move(done); };
+  start(cb);
+  const auto a = connect_peer();
+  const auto b = connect_peer();
+  write_all(peers_[a].fd, "{\"cmd\":\"reload\"}\n{\"cmd\":\"config\"}\n");
+  EXPECT_EQ(command(b, R"({"cmd":"config"})").at("class"), "ERROR");  // b is served
+  ASSERT_TRUE(pending);
+  for (int i = 0; i < 20; ++i) server_->poll(1);
+  EXPECT_TRUE(peers_[a].drain().empty()) << "a reply before the reload's answer";
+  pending(ReloadResult{false, "tempcal: broken", {}});
+  const json r = next(a);
+  EXPECT_EQ(r.at("class"), "ERROR");
+  EXPECT_EQ(r.at("message"), "tempcal: broken");
+  EXPECT_EQ(next(a).at("message"), "config not supported");  // then the waiting command
+  // An answer for a client gone meanwhile goes nowhere (under ASan: no use after free).
+  pending = {};
+  write_all(peers_[b].fd, "{\"cmd\":\"reload\"}\n");
+  for (int i = 0; i < 200 && !pending; ++i) server_->poll(1);
+  ASSERT_TRUE(pending);
+  ::close(peers_[b].fd);
+  peers_[b].fd = -1;
+  for (int i = 0; i < 20 && server_->clients() > 1; ++i) server_->poll(1);
+  EXPECT_EQ(server_->clients(), 1u);
+  pending(ReloadResult{});
 }
 
 TEST_F(SocketServerTest, ReloadWithoutCallbackIsAnError) {
@@ -606,9 +637,9 @@ TEST_F(SocketServerTest, IdleClientsAreClosedStreamingAndActiveOnesAreNot) {
 TEST_F(SocketServerTest, ReloadsAreRateLimitedPerUidAcrossConnections) {
   int calls = 0;
   SocketServerCallbacks cb;
-  cb.reload = [&] {
+  cb.reload = [&](ReloadDone done) {
     ++calls;
-    return ReloadResult{};
+    done(ReloadResult{});
   };
   start(cb);
   const auto a = connect_peer();
@@ -631,6 +662,11 @@ TEST_F(SocketServerTest, ReloadsAreRateLimitedPerUidAcrossConnections) {
   EXPECT_EQ(command(c, R"({"cmd":"reload"})").at("class"), "ERROR");
   EXPECT_EQ(server_->counters().reloads_refused, 9u);
   EXPECT_EQ(calls, 3);
+  if (can_connect_as_others()) {  // another uid has its own burst
+    const auto other = connect_peer(true, 4242);
+    EXPECT_EQ(command(other, R"({"cmd":"reload"})").at("class"), "RELOAD");
+    EXPECT_EQ(calls, 4);
+  }
 }
 
 TEST_F(SocketServerTest, AReplyLargerThanTheBacklogCapArrivesWhole) {
@@ -685,7 +721,9 @@ TEST_F(SocketServerTest, AClientThatNeverReadsItsRepliesIsHeldBackNotBuffered) {
 
 TEST_F(SocketServerTest, ConfigAnswersTheCallbacksLineReloadNamesWhatWasNotApplied) {
   SocketServerCallbacks cb;
-  cb.reload = [] { return ReloadResult{true, {}, {"loop.rate_hz", "socket.path"}}; };
+  cb.reload = [](ReloadDone done) {
+    done(ReloadResult{true, {}, {"loop.rate_hz", "socket.path"}});
+  };
   cb.config = [] { return config_line("/etc/attituded.toml", {{"loop.rate_hz", 200.0}}); };
   start(cb);
   const auto c = connect_peer();

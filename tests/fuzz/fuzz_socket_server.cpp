@@ -34,7 +34,9 @@ struct Fixture {
     p.path = dir + "/s.sock";
     p.send_buffer_bytes = 4096;
     att::io::SocketServerCallbacks cb;
-    cb.reload = [] { return att::io::ReloadResult{false, "reload refused (fuzz)", {}}; };
+    cb.reload = [](att::io::ReloadDone done) {
+      done(att::io::ReloadResult{false, "reload refused (fuzz)", {}});
+    };
     server = std::make_unique<att::io::SocketServer>(p, std::move(cb));
     if (!server->ok()) std::abort();
     server->add_stats_section("loop", [] { return nlohmann::json{{"ticks", 1}}; });

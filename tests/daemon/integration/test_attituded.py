@@ -1135,6 +1135,58 @@ t_max = 100.0
         self.assertEqual(d.log_text().count("reloaded "), 3)
         self.assertEqual(d.stats()["socket"]["reloads_refused"], 17)
 
+    def test_a_reload_of_a_large_tempcal_does_not_stall_the_outputs(self):
+        # A tempcal just under the 1 MiB limit that costs the TOML parser the most (a
+        # table per line: ~0.6 s to parse and refuse on a 2-core machine, more under
+        # ASan). The reload's answer takes that long; a watcher at the loop rate gets a
+        # message every 5 ms all the while when the parse is off the I/O thread, and
+        # none for the whole parse when it is on it. So the longest gap between watch
+        # messages must be well under the reload's own duration: under a third of it
+        # (scheduling on a loaded machine can add tens of ms, the parse adds hundreds).
+        d = self.start(sim='scenario = "rest"')
+        tc = os.path.join(d.dir, "tempcal.toml")
+        lines, size = [], 0
+        while size < (1 << 20) - 16:
+            line = "[t%07d]\n" % len(lines)
+            lines.append(line)
+            size += len(line)
+        with open(tc, "w") as f:
+            f.write("".join(lines))
+        self.assertLessEqual(os.path.getsize(tc), 1 << 20)
+        d.write_config(sim='scenario = "rest"', tempcal='file = "tempcal.toml"')
+        w = d.client()
+        w.send({"cmd": "watch", "rate_hz": 200})
+        w.next_of("ATTITUDE")
+        arrivals = []
+        done = threading.Event()
+
+        def watch():
+            while not done.is_set():
+                w.next_of("ATTITUDE")
+                arrivals.append(time.monotonic())
+
+        t = threading.Thread(target=watch)
+        t.start()
+        time.sleep(0.3)
+        c = d.client()
+        t0 = time.monotonic()
+        c.send({"cmd": "reload"})
+        e = c.next_of("ERROR")
+        t1 = time.monotonic()
+        time.sleep(0.1)
+        done.set()
+        t.join(timeout=10)
+        w.close()
+        self.assertIn("tempcal.toml", e["message"])
+        self.assertIn("old settings kept", e["message"])
+        during = [a for a in arrivals if t0 - 0.05 <= a <= t1 + 0.05]
+        gaps = [b - a for a, b in zip(during, during[1:])]
+        longest = max(gaps) if gaps else t1 - t0
+        sys.stderr.write("reload took %.3f s; longest gap between watch messages %.3f s (%d messages)\n"
+                         % (t1 - t0, longest, len(during)))
+        self.assertGreater(t1 - t0, 0.1, "the parse was too quick to measure a stall against")
+        self.assertLess(longest, (t1 - t0) / 3.0)
+
     def test_sighup_reloads(self):
         d = self.start()
         os.kill(d.proc.pid, signal.SIGHUP)
