@@ -22,6 +22,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -53,7 +54,8 @@ struct SocketServerParams {
 };
 
 struct SocketServerCallbacks {
-  std::function<ReloadResult()> reload;       // "reload"; empty: ERROR "not supported"
+  ReloadFn reload;  // "reload"; empty: ERROR "not supported". The client's next commands
+                    // wait for its answer, so replies stay in order.
   std::function<void(std::string_view)> log;  // warnings; may be empty
   std::function<std::string()> config;        // "config": the CONFIG line; empty: ERROR
 };
@@ -61,8 +63,9 @@ struct SocketServerCallbacks {
 // Connections of root and of the daemon's own uid beyond max_clients: the operator's
 // "stats" always finds a slot.
 inline constexpr int kAdminSlots = 2;
-// "reload" per connection: a burst of kReloadBurst, then one per kReloadInterval_s; a
-// reload beyond gets ERROR (it would read files, stall the I/O thread and log a line).
+// "reload" per uid (SO_PEERCRED), across all its connections, so that reconnecting does
+// not reset it: a burst of kReloadBurst, then one per kReloadInterval_s; a reload beyond
+// gets ERROR (each reads and parses files and logs a line).
 inline constexpr double kReloadBurst = 3.0;
 inline constexpr double kReloadInterval_s = 1.0;
 
@@ -72,7 +75,7 @@ struct SocketServerCounters {
   std::uint64_t rejected = 0;           // closed at once because of max_clients
   std::uint64_t rejected_per_user = 0;  // closed at once because of max_clients_per_user
   std::uint64_t idle_closed = 0;        // closed after idle_timeout_s without a command
-  std::uint64_t reloads_refused = 0;    // "reload" beyond a connection's rate
+  std::uint64_t reloads_refused = 0;    // "reload" beyond its uid's rate
   std::uint64_t disconnects = 0;        // closed connections (any reason)
   std::uint64_t commands = 0;           // command lines answered
   std::uint64_t errors = 0;             // ERROR replies plus socket errors
@@ -159,7 +162,8 @@ class SocketServer final : public Output {
   void accept_clients();
   std::string admission_refusal(unsigned uid, bool admin, bool* per_user) const;
   void close_idle(double now_s);
-  bool take_reload_token(Client* c, double now_s);
+  bool take_reload_token(unsigned uid, double now_s);
+  void finish_reload(std::uint64_t client_id, const ReloadResult& r);
   void handle_client_event(Client* c, std::uint32_t events);
   void read_client(Client* c);
   void handle_line(Client* c, std::string_view line);
@@ -187,6 +191,14 @@ class SocketServer final : public Output {
   bool have_latest_ = false;
   bool any_queued_ = false;  // some client holds stream messages not yet sent
   SocketServerCounters counters_;
+  // A uid's reload token bucket; dropped once full again (the uid is back at its burst).
+  struct ReloadBucket {
+    double tokens = kReloadBurst;
+    double refill_s = 0.0;  // CLOCK_MONOTONIC of the last refill, s
+  };
+  std::map<unsigned, ReloadBucket> reload_buckets_;
+  std::uint64_t next_client_id_ = 1;
+  bool calling_reload_ = false;  // inside callbacks_.reload: a `done` called at once
 };
 
 // [socket] in the output registry: its keys (path, mode, max_clients,

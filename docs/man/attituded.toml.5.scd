@@ -14,7 +14,9 @@ A TOML file. Every key is optional; each entry below shows the key with its defa
 Unknown keys, wrong types and out-of-range values are refused with
 _file_:_line_: _key_: _reason_, and the daemon does not start (check a file with
 *attituded --check-config --config* _FILE_). The shipped file documents every key with
-its default. A key's last word is its unit: hz (hertz), s (seconds), dps (degrees per
+its default. This file and the tempcal file may be at most 1 MiB each (far above any
+real one): a larger one is refused by its size, before it is read, with
+_file_: _N_ bytes, more than the 1 MiB limit for this file. A key's last word is its unit: hz (hertz), s (seconds), dps (degrees per
 second), g (standard gravity), c (degrees Celsius).
 
 A reload (*SIGHUP* or *attitudectl reload*) re-reads the tempcal file and the
@@ -175,7 +177,7 @@ The simulator, used when *sensor.driver* = "sim".
 
 *replay_file* = ""
 	Raw CSV (t_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps,temp_c) for "replay"; required
-	then.
+	then. Read into memory whole at start: at most 256 MiB (about 4 million rows).
 
 *roll_deg* = 0.0
 	Static roll for "rest" and "ramp", degrees, -180 to 180.
@@ -656,6 +658,8 @@ as MAVLink's own.
 	(1..65535, no sign or space); a link-local IPv6 address takes its interface as the
 	scope, "[fe80::1%eth0]:14550" (by name or index). No host names (no DNS lookups on
 	the I/O thread), no IPv4 address in brackets. A target nobody listens on is counted (STATS mavlink.refused).
+	An IPv4 broadcast address (255.255.255.255 or a subnet's) works: the socket has
+	SO_BROADCAST.
 
 *system_id* = 1
 	MAVLink system id: the vehicle's.
@@ -664,11 +668,12 @@ as MAVLink's own.
 	MAVLink component id; 200 is MAV_COMP_ID_IMU.
 
 *heartbeat_rate_hz* = 1.0
-	HEARTBEAT per second (0: off); system_status CRITICAL while the sensor fails or
-	is silent.
+	HEARTBEAT per second (0: off); system_status CRITICAL while the sensor fails, is
+	silent or saturates.
 
 *sys_status_rate_hz* = 1.0
-	SYS_STATUS per second (0: off): gyro and accel present, magnetometer not.
+	SYS_STATUS per second (0: off): gyro and accel present, the magnetometer when
+	*[mag]* configures one; gyro and accel unhealthy while failing or saturated.
 
 *attitude_rate_hz* = 50.0
 	ATTITUDE (#30) per second; 0: off.
