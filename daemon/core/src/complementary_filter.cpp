@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "attitude/rotation.hpp"
+#include "attitude/series.hpp"
 
 namespace att {
 namespace {
@@ -61,7 +62,7 @@ void ComplementaryFilter::reset() {
 }
 
 const ComplementaryCoefficients& ComplementaryFilter::coefficients_for(double dt_s) {
-  if (coeffs_.dt_s != dt_s) coeffs_ = make_coefficients(params_, dt_s);
+  if (!coefficients_fit_dt(coeffs_.dt_s, dt_s)) coeffs_ = make_coefficients(params_, dt_s);
   return coeffs_;
 }
 
@@ -136,10 +137,16 @@ void ComplementaryFilter::update_motion_bias(const Eigen::Quaterniond& q_corr, d
   // bias e makes the estimate drift at R_nb e, so the correction rate is about -R_nb e
   // (horizontal part only): integrate e = -R_bn * rate_corr into the bias.
   const Vec3 v(q_corr.x(), q_corr.y(), q_corr.z());
-  const double angle = 2.0 * std::atan2(v.norm(), std::abs(q_corr.w()));
-  if (angle < 1e-15) return;
-  const Vec3 rate_corr_n_dps =
-      (q_corr.w() < 0.0 ? -v : v).normalized() * (angle / dt_s * kDegPerRad);
+  // angle / |v| with angle = 2 atan2(|v|, |w|): a step's correction is tiny (|v| / |w|
+  // well under 0.01), where 2 atan(t) / (t |w|), t = |v| / |w|, is a series in t^2.
+  const double x2 = v.squaredNorm();
+  const double w = std::abs(q_corr.w());
+  const double t2 = x2 / (w * w);
+  const double angle_per_x = t2 <= series::kAtanSqMax
+                                 ? 2.0 / w * series::atan_over_t_t2(t2)
+                                 : 2.0 * std::atan2(std::sqrt(x2), w) / std::sqrt(x2);
+  if (!(angle_per_x * angle_per_x * x2 >= 1e-30)) return;  // angle below 1e-15 rad
+  const Vec3 rate_corr_n_dps = (q_corr.w() < 0.0 ? -v : v) * (angle_per_x / dt_s * kDegPerRad);
   const Eigen::Quaterniond q_nb = s.q_delta * s.q_gyro;
   const Vec3 e_b = -(q_nb.conjugate() * rate_corr_n_dps);
   s.bias_dps = clamp_abs(s.bias_dps + c.motion_bias_gain * e_b, params_.bias_max_dps);

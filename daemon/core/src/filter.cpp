@@ -81,9 +81,14 @@ FilterOutput Filter::update(const ImuSample& body) {
     out_ = step_complementary(body, dt);
     paper_.restart_at(body.gyro_dps);
   }
-  if (dt > 0.0) heading_.update_gyro(out_.rate_dps, dt);
-  out_.q_nb = heading_.apply(out_.q_nb);
-  out_.flags = (out_.flags & ~kFlagYawUnreferenced) | heading_flags(body.t_s);
+  // Before the first field sample the heading step has nothing to do: delta is 0 (Rz(0)
+  // q = q), and the heading is unreferenced (the mode's step flags it so) and cannot be
+  // disturbed.
+  if (heading_.state().started) {
+    if (dt > 0.0) heading_.update_gyro(out_.rate_dps, dt);
+    out_.q_nb = heading_.apply(out_.q_nb);
+    out_.flags = (out_.flags & ~kFlagYawUnreferenced) | heading_flags(body.t_s);
+  }
   t_prev_s_ = body.t_s;
   return out_;
 }
@@ -107,6 +112,9 @@ std::uint32_t Filter::heading_flags(double t_s) const {
 bool Filter::update_mag(const MagSample& body) {
   if (!initialised_ || !body.field_uT.allFinite() || !std::isfinite(body.t_s)) return false;
   const Eigen::Quaterniond q_pre = quat_pre();
+  // The rate low-pass of the new-field test runs from the first field sample on, started
+  // at the current rate.
+  if (!heading_.state().started) heading_.start_gyro(out_.rate_dps);
   heading_.update(q_pre, body.field_uT, body.t_s);
   out_.q_nb = heading_.apply(q_pre);
   out_.flags = (out_.flags & ~(kFlagYawUnreferenced | kFlagMagDisturbed)) | heading_flags(body.t_s);

@@ -143,7 +143,7 @@ HeadingStep HeadingCorrection::update(const Eigen::Quaterniond& q_pre, const Vec
   // The interval since the last sample sets the gains; the first sample has none (its
   // gain is the start-up floor, 1).
   const double dt_s = s.started ? std::clamp(t_s - s.t_last_s, 0.0, params_.timeout_s) : 0.0;
-  if (coeffs_.dt_s != dt_s) coeffs_ = make_coefficients(params_, dt_s);
+  if (!coefficients_fit_dt(coeffs_.dt_s, dt_s)) coeffs_ = make_coefficients(params_, dt_s);
   const HeadingCoefficients& c = coeffs_;
 
   if (params_.disturbance_rejection) {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "attitude/series.hpp"
+
 namespace att {
 namespace {
 
@@ -29,10 +31,15 @@ Eigen::Quaterniond quat_from_euler(double roll, double pitch, double yaw) {
 }
 
 Eigen::Quaterniond quat_from_rotation_vector(const Vec3& v_rad) {
-  const double angle = v_rad.norm();
-  if (angle < 1e-12) {
-    return Eigen::Quaterniond(1.0, 0.5 * v_rad.x(), 0.5 * v_rad.y(), 0.5 * v_rad.z());
+  // (cos h, sin(h) / (2 h) v) with h = |v| / 2: a gyro step turns by far less than 0.1 rad
+  // (100 deg/s at 1 kHz: 0.0017 rad), where the series in h^2 is exact to double precision
+  // and needs no square root.
+  const double h2 = 0.25 * v_rad.squaredNorm();
+  if (h2 <= series::kHalfAngleSqMax) {
+    const double s = 0.5 * series::sinc_h2(h2);
+    return Eigen::Quaterniond(series::cos_h2(h2), s * v_rad.x(), s * v_rad.y(), s * v_rad.z());
   }
+  const double angle = v_rad.norm();
   const double s = std::sin(0.5 * angle) / angle;
   return Eigen::Quaterniond(std::cos(0.5 * angle), s * v_rad.x(), s * v_rad.y(), s * v_rad.z());
 }

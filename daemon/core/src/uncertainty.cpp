@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "attitude/series.hpp"
+
 namespace att {
 namespace {
 
@@ -79,7 +81,9 @@ AttitudeStd UncertaintyModel::update(double dt_s, double tau_s, LowPassOrder ord
     s.tilt_excess_var_rad2 += ng * ng * dt_s + 2.0 * sb2 * s.rejected_s * dt_s;
   } else {
     s.rejected_s = 0.0;
-    s.tilt_excess_var_rad2 *= std::exp(-2.0 * dt_s / envelope_tau_s(order, tau_s));
+    // exp(-x): x = 2 dt / envelope tau is small at any sample rate the filter runs at.
+    const double x = 2.0 * dt_s / envelope_tau_s(order, tau_s);
+    s.tilt_excess_var_rad2 *= x <= series::kExpNegMax ? series::exp_neg(x) : std::exp(-x);
   }
   return current(tau_s, order);
 }

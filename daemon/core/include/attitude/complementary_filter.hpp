@@ -14,6 +14,8 @@
 // heading comes from the gyro alone.
 //
 // Params, State and Coefficients are plain public structs; no step allocates or does I/O.
+#include <cmath>
+
 #include <Eigen/Geometry>
 
 #include "attitude/filter_params.hpp"
@@ -55,7 +57,18 @@ struct ComplementaryState {
   bool accel_rejected = false;  // | |a| - 1 g | > accel_reject_g: tilt correction held
 };
 
-// Derived from the params and one dt, recomputed when dt changes.
+// The coefficients derived for dt_cached_s also serve a dt within this relative distance
+// of it: a real clock's dt differs in its last bits from step to step. Every coefficient
+// depends on dt only through dt / tau (a gain dt / (tau + dt) or 1 - exp(-dt / tau), the
+// Butterworth's pre-warped dt / (2 tau)), so using them at dt is exactly the filter at dt
+// with each time constant scaled by dt / dt_cached_s, within 1 +- this tolerance.
+inline constexpr double kCoefficientDtTolerance = 1e-11;
+inline bool coefficients_fit_dt(double dt_cached_s, double dt_s) {
+  return std::abs(dt_s - dt_cached_s) <= kCoefficientDtTolerance * dt_cached_s;
+}
+
+// Derived from the params and one dt, recomputed when dt moves beyond
+// kCoefficientDtTolerance of the one they were derived for.
 struct ComplementaryCoefficients {
   double dt_s = -1.0;             // the dt they were derived for, s (-1: none yet)
   double acc_tau_s = 0.0;         // accel low-pass time constant: tau_s, or K = k at this dt, s

@@ -104,6 +104,9 @@ class HeadingCorrection {
   // The body rate (deg/s, bias removed) of each gyro step over dt_s: low-passed for the
   // new-field test.
   void update_gyro(const Vec3& rate_dps, double dt_s);
+  // That low-pass at steady state on one rate (deg/s): where it starts when the gyro steps
+  // before the first field sample were not fed to it.
+  void start_gyro(const Vec3& rate_dps) { state_.gyro_lp_dps = rate_dps.norm(); }
   // One field sample (body frame, µT, time t_s) against q_pre (body -> NED before the
   // heading correction, the mode's estimate at that time).
   HeadingStep update(const Eigen::Quaterniond& q_pre, const Vec3& mag_body_uT, double t_s);

@@ -15,8 +15,9 @@ double wrap_pi(double a);
 // R_nb = Rz(yaw) * Ry(pitch) * Rx(roll) as a quaternion (ZYX, body -> NED), angles in rad.
 Eigen::Quaterniond quat_from_euler(double roll, double pitch, double yaw);
 
-// Rotation by the vector angle * axis (rad): the exact exponential map. Below 1e-12 rad
-// the second-order series, not normalised (the caller normalises the product).
+// Rotation by the vector angle * axis (rad): the exact exponential map, a unit quaternion
+// (to rounding; the caller normalises the product). Up to 0.1 rad its series in angle^2
+// (series.hpp), libm's sin and cos beyond.
 Eigen::Quaterniond quat_from_rotation_vector(const Vec3& v_rad);
 
 // Smallest rotation taking the unit vector u (NED) onto "up", (0, 0, -1). Its axis
