@@ -28,7 +28,10 @@ add_library(att_drivers STATIC
   sim/mag_field.cpp
   sim/mag_entry.cpp
   sim/mpu6050_sim.cpp
-  sim/entry.cpp)
+  sim/entry.cpp
+  iio/sysfs.cpp
+  iio/iio_imu.cpp
+  iio/entry.cpp)
 target_include_directories(att_drivers PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 # libi2c (Debian libi2c-dev): <i2c/smbus.h>, i2c_smbus_* helpers.
 find_library(ATT_I2C_LIBRARY NAMES i2c REQUIRED)

@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstring>
 
 extern "C" {
 #include <i2c/smbus.h>
@@ -24,10 +25,25 @@ std::string errno_message(const char* what, const std::string& device, int err) 
 
 constexpr std::size_t kSmbusBlockMax = I2C_SMBUS_BLOCK_MAX;  // 32 bytes
 
+// Why I2C_SLAVE says EBUSY, and what to do instead.
+std::string busy_hint(const LinuxI2cParams& p) {
+  const std::string driver = i2c_kernel_driver(p);
+  char client[32];
+  const std::size_t at = p.device.rfind("i2c-");
+  std::snprintf(client, sizeof client, "%s-%04x",
+                at == std::string::npos ? "?" : p.device.c_str() + at + 4, p.address);
+  const std::string who =
+      driver.empty() ? std::string("a kernel driver") : "the kernel driver " + driver;
+  return ": " + who + " holds this address (" + p.sysfs_i2c_devices + "/" + client +
+         "/driver); sensor.driver = \"iio\" reads the chip through it";
+}
+
 // open(O_RDWR), I2C_SLAVE, I2C_FUNCS and the capability check. The fd, or -1 with
 // *err (an errno value) and *error (the message) set.
-int open_adapter(const std::string& device, std::uint16_t address, bool force_rdwr,
-                 unsigned long* funcs, int* err, std::string* error) {
+int open_adapter(const LinuxI2cParams& params, unsigned long* funcs, int* err, std::string* error) {
+  const std::string& device = params.device;
+  const std::uint16_t address = params.address;
+  const bool force_rdwr = params.force_rdwr;
   int fd = ::open(device.c_str(), O_RDWR | O_CLOEXEC);
   if (fd < 0) {
     *err = errno;
@@ -41,7 +57,7 @@ int open_adapter(const std::string& device, std::uint16_t address, bool force_rd
     if (error) {
       *error = errno_message(what, device, *err);
       // EBUSY: a kernel driver (e.g. inv-mpu6050 IIO) owns the address; we do not force.
-      if (*err == EBUSY) *error += " (a kernel driver is bound to this address)";
+      if (*err == EBUSY) *error += busy_hint(params);
     }
     ::close(fd);
     return -1;
@@ -73,6 +89,24 @@ int open_adapter(const std::string& device, std::uint16_t address, bool force_rd
   return fd;
 }
 
+}  // namespace
+
+std::string i2c_kernel_driver(const LinuxI2cParams& p) {
+  const std::size_t at = p.device.rfind("i2c-");
+  if (at == std::string::npos) return {};
+  char client[32];
+  std::snprintf(client, sizeof client, "/%s-%04x/driver", p.device.c_str() + at + 4, p.address);
+  const std::string link = p.sysfs_i2c_devices + client;
+  char target[256];
+  const ssize_t n = ::readlink(link.c_str(), target, sizeof target - 1);
+  if (n <= 0) return {};
+  target[n] = '\0';
+  const char* slash = std::strrchr(target, '/');
+  return slash ? slash + 1 : target;
+}
+
+namespace {
+
 // The adapter's device node is not there (yet): a module or overlay still to come.
 bool adapter_absent(int err) { return err == ENOENT || err == ENODEV || err == ENXIO; }
 
@@ -81,7 +115,7 @@ bool adapter_absent(int err) { return err == ENOENT || err == ENODEV || err == E
 std::unique_ptr<LinuxI2cBus> LinuxI2cBus::open(const LinuxI2cParams& params, std::string* error) {
   unsigned long funcs = 0;
   int err = 0;
-  int fd = open_adapter(params.device, params.address, params.force_rdwr, &funcs, &err, error);
+  int fd = open_adapter(params, &funcs, &err, error);
   if (fd < 0) return nullptr;
   return std::unique_ptr<LinuxI2cBus>(new LinuxI2cBus(fd, params, funcs));
 }
@@ -90,13 +124,17 @@ std::unique_ptr<LinuxI2cBus> LinuxI2cBus::open_when_present(const LinuxI2cParams
                                                             std::string* error) {
   unsigned long funcs = 0;
   int err = 0;
-  int fd = open_adapter(params.device, params.address, params.force_rdwr, &funcs, &err, error);
+  int fd = open_adapter(params, &funcs, &err, error);
   if (fd < 0 && !adapter_absent(err)) return nullptr;
   return std::unique_ptr<LinuxI2cBus>(new LinuxI2cBus(fd, params, funcs));
 }
 
 LinuxI2cBus::LinuxI2cBus(int fd, const LinuxI2cParams& params, unsigned long funcs)
-    : fd_(-1), device_(params.device), address_(params.address), force_rdwr_(params.force_rdwr) {
+    : fd_(-1),
+      params_(params),
+      device_(params.device),
+      address_(params.address),
+      force_rdwr_(params.force_rdwr) {
   char buf[64];
   std::snprintf(buf, sizeof buf, " addr 0x%02X", address_);
   describe_ = device_ + buf;
@@ -114,7 +152,7 @@ void LinuxI2cBus::adopt(int fd, unsigned long funcs) {
 // text (that is built on the I/O side from the BusError).
 bool LinuxI2cBus::reopen(int* errno_value) {
   unsigned long funcs = 0;
-  int fd = open_adapter(device_, address_, force_rdwr_, &funcs, errno_value, nullptr);
+  int fd = open_adapter(params_, &funcs, errno_value, nullptr);
   if (fd < 0) return false;
   adopt(fd, funcs);
   return true;

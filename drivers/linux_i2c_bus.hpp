@@ -21,7 +21,14 @@ struct LinuxI2cParams {
   std::uint16_t address = 0x68;  // 7-bit
   // Use I2C_RDWR even when the adapter offers SMBus block reads (diagnostics, tests).
   bool force_rdwr = false;
+  // Where the kernel lists I2C clients (N-00AA/driver names the driver bound to one): an
+  // EBUSY at I2C_SLAVE names it.
+  std::string sysfs_i2c_devices = "/sys/bus/i2c/devices";
 };
+
+// The kernel driver bound to `address` on the adapter `device` ("/dev/i2c-N"): the last
+// component of <sysfs_i2c_devices>/N-00AA/driver, or "" when none can be read.
+std::string i2c_kernel_driver(const LinuxI2cParams& params);
 
 class LinuxI2cBus final : public Bus {
  public:
@@ -58,6 +65,7 @@ class LinuxI2cBus final : public Bus {
                 int errno_value, const char* detail) const;
 
   int fd_;  // -1: the adapter was absent at the last attempt
+  LinuxI2cParams params_;
   std::string device_;
   std::string describe_;
   std::uint16_t address_;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "registry.hpp"
 
+#include "iio/entry.hpp"
 #include "mpu6050/entry.hpp"
 #include "sim/entry.hpp"
 
@@ -11,6 +12,7 @@ namespace {
 constexpr SensorDriverEntry kSensorDrivers[] = {
     mpu6050::kDriverEntry,
     sim::kDriverEntry,
+    iio::kDriverEntry,
 };
 
 }  // namespace

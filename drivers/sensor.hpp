@@ -10,6 +10,7 @@
 // Threading: init() is the blocking start-up path (it may sleep). read(), flags(),
 // state_name() and counters() run in the real-time loop: no allocation, no sleeping,
 // no I/O but the sensor transfer itself.
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -113,6 +114,34 @@ void counters_to_table(const Counters& c, const CounterField<Counters> (&fields)
   for (const CounterField<Counters>& f : fields) out->add(f.name, c.*f.member);
 }
 
+// A driver's identity for STATS as {name, text}: what it reads and how (an IIO device's
+// path, mode, kernel driver, channels). Fixed size and trivially copyable, as the
+// counters: the loop publishes it. `name` refers to static storage; text is truncated.
+struct SensorInfoField {
+  std::string_view name;
+  std::array<char, 160> text{};
+};
+
+class SensorInfoTable {
+ public:
+  static constexpr std::size_t kCapacity = 6;
+  bool add(std::string_view name, std::string_view text) {
+    if (size_ >= kCapacity) return false;
+    SensorInfoField& f = entries_[size_++];
+    f.name = name;
+    const std::size_t n = std::min(text.size(), f.text.size() - 1);
+    std::copy_n(text.data(), n, f.text.data());
+    f.text[n] = '\0';
+    return true;
+  }
+  void clear() { size_ = 0; }
+  std::span<const SensorInfoField> entries() const { return {entries_.data(), size_}; }
+
+ private:
+  std::array<SensorInfoField, kCapacity> entries_{};
+  std::size_t size_ = 0;
+};
+
 // A driver's factory self-test at start-up (MPU-6050: register map RM-MPU-6000A-00 rev 4.2,
 // 4.1 "Registers 13 to 16 - Self Test Registers"), for the journal and STATS. Fixed size,
 // names in static storage.
@@ -190,6 +219,8 @@ class ImuDriver {
   virtual SampleClockReport sample_clock() const { return {}; }
   // The self-test run by the last init() (not_run: none, or the driver has none).
   virtual SelfTestReport self_test() const { return {}; }
+  // What the driver reads and how, for STATS (appends; default: nothing).
+  virtual void info(SensorInfoTable* out) const { (void)out; }
 };
 
 }  // namespace att

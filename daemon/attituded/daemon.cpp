@@ -166,6 +166,8 @@ json sensor_json(const LoopStats& s, const std::string& driver, const SelfTestRe
             {"flags", io::flag_names(s.sensor_flags)},
             {"self_test", self_test_json(self_test)}};
   for (const NamedCounter& c : s.sensor.entries()) j[std::string(c.name)] = c.value;
+  for (const SensorInfoField& f : s.sensor_info.entries())
+    j[std::string(f.name)] = std::string(f.text.data());
   if (s.sample_clock.nominal_period_s > 0.0) {
     j["sample_period_s"] = {{"nominal", s.sample_clock.nominal_period_s},
                             {"estimated", s.sample_clock.estimated_period_s},

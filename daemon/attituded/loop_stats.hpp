@@ -112,6 +112,7 @@ struct LoopStats {
   std::string_view sensor_state;     // driver state name (static storage), "" before the first
                                      // publication
   SampleClockReport sample_clock;    // the chip's sample period, estimated by the driver
+  SensorInfoTable sensor_info;       // what the driver reads and how (its info())
   // The magnetometer ([mag]); zeros and "" without one.
   std::uint64_t mag_samples = 0;         // fields read, each through the heading step
   std::uint64_t mag_errors = 0;          // reads that failed (bus error, overflow, re-init)

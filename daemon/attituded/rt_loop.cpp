@@ -223,6 +223,8 @@ void RtLoop::copy_sensor_health() {
   stats_.sensor_flags = sensor_.flags();
   stats_.sensor_state = sensor_.state_name();
   stats_.sample_clock = sensor_.sample_clock();
+  stats_.sensor_info.clear();
+  sensor_.info(&stats_.sensor_info);
   if (mag_.driver != nullptr) {
     stats_.mag.clear();
     mag_.driver->counters(&stats_.mag);

@@ -26,7 +26,8 @@ A reload (*SIGHUP* or *attitudectl reload*) re-reads the tempcal file and the
 
 *driver* = "mpu6050"
 	"mpu6050": the real chip through i2c-dev; "sim": the register-level simulator
-	configured in *[sensor.sim]*. The simulator is the MPU-6050 driver on a
+	configured in *[sensor.sim]*; "iio": any IMU through the kernel's Industrial
+	I/O driver (*[sensor.iio]*). The simulator is the MPU-6050 driver on a
 	simulated chip, so the chip's keys below apply to it too (*device* excepted).
 	Every driver's keys are checked whichever driver is selected.
 
@@ -261,6 +262,39 @@ Fault injection for tests; times in seconds since the daemon started.
 
 *whoami* = 0x68
 	The WHO_AM_I the simulated chip answers with.
+
+## [sensor.iio]
+
+*sensor.driver* = "iio": the chip belongs to a kernel driver (inv_mpu6050,
+inv_icm42600, bmi160, st_lsm6dsx, ...) and is read through what it exports under
+_/sys/bus/iio/devices/iio:deviceN_ and _/dev/iio:deviceN_. The values are
+(raw + offset) × scale per channel, in g, °/s and °C, turned by the driver's
+*in_accel_mount_matrix* and *in_anglvel_mount_matrix*; *sensor.rotation* applies
+after them. The *[sensor]* chip keys (*device*, *address*, ranges, *dlpf_hz*, ...)
+do not apply: the kernel's driver sets the chip up. The tempcal's gyro bound is
+2000 °/s.
+
+*device* = "mpu6050"
+	An IIO device name (the first iio:deviceN whose _name_ matches), "iio:deviceN",
+	or the absolute sysfs path of the device's directory.
+
+*mode* = "auto"
+	"buffer": enable the accel, anglvel, temp and timestamp scan elements, set
+	_current_timestamp_clock_ to "monotonic", enable the buffer and drain
+	_/dev/iio:deviceN_ at each loop wake-up, every sample dated by its kernel
+	timestamp; gaps in the timestamps are counted as overruns and lost samples
+	(flag *samples_lost*). "raw": read the _in_\*_raw_ files (kept open) once per
+	loop period, dated by the read. "auto": buffer when the device has scan
+	elements and a trigger set (or needs none), else raw.
+
+*rate_hz* = 0.0
+	Written to the device's _sampling_frequency_ when it has one, Hz; 0 leaves
+	the driver's rate.
+
+*fault_after* = 5
+	Consecutive failed reads (ENODEV once the device is unbound) before
+	*sensor_fault*; the device is then looked up again with back-off (10 ms,
+	doubling to 1 s) and used once it is back.
 
 # MAGNETOMETER
 

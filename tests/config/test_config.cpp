@@ -459,7 +459,8 @@ TEST(Config, KeyListIsComplete) {
 TEST(Config, UnknownSensorDriverNamesTheKeyAndTheKnownDrivers) {
   const auto e = errors_of("[sensor]\ndriver = \"bmi088\"\n");
   ASSERT_EQ(e.size(), 1u);
-  EXPECT_EQ(e[0], "test.toml:2: sensor.driver: \"bmi088\" is not one of \"mpu6050\", \"sim\"");
+  EXPECT_EQ(e[0],
+            "test.toml:2: sensor.driver: \"bmi088\" is not one of \"mpu6050\", \"sim\", \"iio\"");
 }
 
 // sensor.drdy_gpio: "chip:line" as the gpiod tools write it; a simulated chip has no pin.

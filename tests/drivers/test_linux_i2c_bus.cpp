@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 
 #include "drivers/linux_i2c_bus.hpp"
 #include "harness.hpp"
@@ -34,6 +35,7 @@ struct FakeAdapter {
   ino_t ino = 0;
   unsigned long funcs = 0;
   int fail_errno = 0;        // every data transfer fails with this errno
+  int slave_errno = 0;       // I2C_SLAVE fails with this errno (EBUSY: a kernel driver)
   long slave = -1;           // address set with I2C_SLAVE
   att::Bus* chip = nullptr;  // where the bytes go
   int smbus_calls = 0;
@@ -113,6 +115,7 @@ extern "C" int ioctl(int fd, unsigned long request, ...) noexcept {
   if (!is_fake_fd(fd)) return real_ioctl(fd, request, arg);
   switch (request) {
     case I2C_SLAVE:
+      if (g_fake.slave_errno) return fail_with(g_fake.slave_errno);
       g_fake.slave = static_cast<long>(reinterpret_cast<std::uintptr_t>(arg));
       return 0;
     case I2C_FUNCS: *static_cast<unsigned long*>(arg) = g_fake.funcs; return 0;
@@ -306,6 +309,45 @@ TEST_F(LinuxI2cBusTest, GivenDriverOverLinuxBus_ThenInitAndSamples) {
     ASSERT_EQ(r.status, SensorStatus::ok);
     EXPECT_EQ(r.raw.accel[2], 8192);  // 1 g at +-4 g
   }
+}
+
+// A kernel driver bound to the address (inv-mpu6050-i2c): i2c-dev answers I2C_SLAVE with
+// EBUSY, and the refusal names the driver from /sys/bus/i2c/devices/7-0068/driver and the
+// way through it (sensor.driver = "iio").
+TEST(LinuxI2cBusOpen, GivenKernelDriverOnTheAddress_ThenErrorNamesItAndTheIioDriver) {
+  char tmpl[] = "/tmp/att-i2c-busy-XXXXXX";
+  const std::string root = ::mkdtemp(tmpl);
+  const std::string dev = root + "/i2c-7";
+  const std::string sys = root + "/devices";
+  ASSERT_EQ(::mkdir(sys.c_str(), 0700), 0);
+  ASSERT_EQ(::mkdir((sys + "/7-0068").c_str(), 0700), 0);
+  ASSERT_EQ(::symlink("../../../bus/i2c/drivers/inv-mpu6050-i2c", (sys + "/7-0068/driver").c_str()),
+            0);
+  const int fd = ::open(dev.c_str(), O_CREAT | O_RDWR, 0600);
+  ASSERT_GE(fd, 0);
+  struct stat st {};
+  ASSERT_EQ(::fstat(fd, &st), 0);
+  ::close(fd);
+  g_fake = FakeAdapter{};
+  g_fake.dev = st.st_dev;
+  g_fake.ino = st.st_ino;
+  g_fake.active = true;
+  g_fake.slave_errno = EBUSY;
+  LinuxI2cParams p;
+  p.device = dev;
+  p.address = 0x68;
+  p.sysfs_i2c_devices = sys;
+  std::string err;
+  EXPECT_FALSE(LinuxI2cBus::open_when_present(p, &err));
+  g_fake = FakeAdapter{};
+  EXPECT_TRUE(contains(err, std::strerror(EBUSY))) << err;
+  EXPECT_TRUE(contains(err, "inv-mpu6050-i2c")) << err;
+  EXPECT_TRUE(contains(err, sys + "/7-0068/driver")) << err;
+  EXPECT_TRUE(contains(err, "sensor.driver = \"iio\"")) << err;
+  EXPECT_EQ(i2c_kernel_driver(p), "inv-mpu6050-i2c");
+  p.address = 0x69;  // nothing bound there
+  EXPECT_EQ(i2c_kernel_driver(p), "");
+  std::filesystem::remove_all(root);
 }
 
 }  // namespace

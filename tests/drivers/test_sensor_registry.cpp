@@ -28,8 +28,8 @@ SensorSetup defaults_setup(const SensorDriverConfigs& configs) {
 }  // namespace
 
 TEST(SensorRegistry, ListsTheDocumentedDrivers) {
-  // attituded.toml(5): sensor.driver is "mpu6050" or "sim".
-  EXPECT_EQ(sensor_driver_names(), (std::vector<std::string>{"mpu6050", "sim"}));
+  // attituded.toml(5): sensor.driver is "mpu6050", "sim" or "iio".
+  EXPECT_EQ(sensor_driver_names(), (std::vector<std::string>{"mpu6050", "sim", "iio"}));
   for (const SensorDriverEntry& e : sensor_drivers()) {
     EXPECT_FALSE(e.summary.empty()) << e.name;
     EXPECT_NE(e.parse, nullptr) << e.name;
@@ -40,11 +40,11 @@ TEST(SensorRegistry, ListsTheDocumentedDrivers) {
 TEST(SensorRegistry, UnknownDriverNamesTheKeyAndTheKnownDrivers) {
   std::string err;
   EXPECT_EQ(find_sensor_driver("bmi088", &err), nullptr);
-  EXPECT_EQ(err, "sensor.driver: \"bmi088\" is not one of \"mpu6050\", \"sim\"");
+  EXPECT_EQ(err, "sensor.driver: \"bmi088\" is not one of \"mpu6050\", \"sim\", \"iio\"");
   const SensorDriverConfigs none;
   err.clear();
   EXPECT_EQ(make_sensor_driver("icm42688", defaults_setup(none), &err), nullptr);
-  EXPECT_EQ(err, "sensor.driver: \"icm42688\" is not one of \"mpu6050\", \"sim\"");
+  EXPECT_EQ(err, "sensor.driver: \"icm42688\" is not one of \"mpu6050\", \"sim\", \"iio\"");
   // Names are exact: no case folding, no prefix match.
   EXPECT_EQ(find_sensor_driver("MPU6050", &err), nullptr);
   EXPECT_EQ(find_sensor_driver("mpu", &err), nullptr);
