@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: MIT
 file(GLOB ATT_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+list(FILTER ATT_BENCH_SOURCES EXCLUDE REGEX "bench_iio\\.cpp$")
 foreach(src ${ATT_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
@@ -14,3 +15,7 @@ target_link_libraries(ramp_gen PRIVATE att_drivers att_config att_calib att_core
 # fifo_vibration: attitude error under vibration, polled against FIFO (docs/performance.md).
 add_executable(fifo_vibration fifo_vibration.cpp)
 target_link_libraries(fifo_vibration PRIVATE att_drivers att_core att_warnings)
+
+# bench_iio: the IIO driver's raw-mode read against a fake IIO tree (docs/performance.md).
+add_executable(bench_iio bench_iio.cpp)
+target_link_libraries(bench_iio PRIVATE att_drivers benchmark::benchmark att_warnings)
