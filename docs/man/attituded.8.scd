@@ -13,7 +13,8 @@ attituded - real-time attitude daemon for the InvenSense MPU-6050
 # DESCRIPTION
 
 *attituded* reads an MPU-6050 through the kernel's i2c-dev interface (_/dev/i2c-N_),
-removes the gyro's zero drift as a function of the chip temperature, runs a
+or any IMU the kernel's Industrial I/O drivers own (*sensor.driver* = "iio",
+_/sys/bus/iio/devices_; *attituded.toml*(5), *[sensor.iio]*), removes the gyro's zero drift as a function of the chip temperature, runs a
 complementary filter at a fixed rate with the measured time step, and broadcasts roll,
 pitch and yaw (referenced by a magnetometer when one is configured, else gyro-only) on
 SocketCAN and on a Unix socket.
@@ -87,7 +88,11 @@ doubling to 1 s) and starts filtering when it answers. The same holds for an I2C
 adapter whose device node (*sensor.device*) is not there yet, its bus driver's module
 not loaded (*ENOENT*, *ENODEV*, *ENXIO*): each retry opens it again. A node that is no
 I2C adapter, an address a kernel driver owns (*EBUSY*) or no permission to open it stops
-the daemon at start-up: those are setup errors to fix. While a fault lasts, the
+the daemon at start-up: those are setup errors to fix. The *EBUSY* refusal names the
+kernel driver bound there (_/sys/bus/i2c/devices/N-00AA/driver_) and says that
+*sensor.driver* = "iio" reads the chip through it. With "iio", a device that goes
+(driver unbound, module removed) is a *sensor_fault* and is looked up again with the
+same back-off until it is back. While a fault lasts, the
 *STATUS=* line says *SENSOR FAULT for N s* with its cause. A bad configuration
 (*--check-config*) still stops it.
 

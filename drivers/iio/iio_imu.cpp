@@ -36,6 +36,16 @@ constexpr SlotName kSlots[IioImu::kChannels] = {
 
 bool exists(const char* path) { return ::access(path, F_OK) == 0; }
 
+// Writes `value` (no newline) unless the attribute already holds it: under a read-only
+// /sys (systemd's ProtectKernelTunables=) a device set up beforehand (a udev rule) is
+// accepted as it is. 0, or the write's -errno.
+int ensure_attr(const char* path, const char* value) {
+  const int rc = write_attr(path, value);
+  if (rc == 0) return 0;
+  char now[64];
+  return read_attr(path, now, sizeof now) > 0 && std::strcmp(now, value) == 0 ? 0 : rc;
+}
+
 const char* base_name(const char* path) {
   const char* slash = std::strrchr(path, '/');
   return slash ? slash + 1 : path;
@@ -263,14 +273,14 @@ bool IioImu::setup_buffer() {
   char text[64];
   char file[96];
   attr_path(path, "buffer/enable");
-  if (int rc = write_attr(path, "0"); rc < 0) {
-    char eb[96];
-    set_error("%s: %s", path, errno_text(-rc, eb, sizeof eb));
-    return false;
-  }
-  if (blocking_) disable_unknown_scan_elements();
+  char enabled[8] = {};
+  read_attr(path, enabled, sizeof enabled);
+  // Off while the scan elements change; left on when it cannot be written (read-only
+  // /sys) and the elements then must already be as below.
+  if (std::strcmp(enabled, "1") == 0 && write_attr(path, "0") == 0) enabled[0] = '0';
+  if (blocking_ && enabled[0] != '1') disable_unknown_scan_elements();
   attr_path(path, "current_timestamp_clock");
-  if (write_attr(path, "monotonic\n") < 0 || read_attr(path, text, sizeof text) <= 0 ||
+  if (ensure_attr(path, "monotonic") < 0 || read_attr(path, text, sizeof text) <= 0 ||
       std::strcmp(text, "monotonic") != 0) {
     set_error(
         "%s: cannot set \"monotonic\" (the samples' timestamps would not be "
@@ -289,7 +299,7 @@ bool IioImu::setup_buffer() {
       c.present = false;
       continue;
     }
-    if (int rc = write_attr(path, "1"); rc < 0) {
+    if (int rc = ensure_attr(path, "1"); rc < 0) {
       char eb[96];
       set_error("%s: %s (no %s scan element?)", path, errno_text(-rc, eb, sizeof eb),
                 kSlots[slot].channel);
@@ -329,7 +339,7 @@ bool IioImu::setup_buffer() {
   }
   scan_bytes_ = (at + largest - 1) / largest * largest;
   attr_path(path, "buffer/enable");
-  if (int rc = write_attr(path, "1"); rc < 0) {
+  if (int rc = ensure_attr(path, "1"); rc < 0) {
     char eb[96];
     set_error("%s: %s (no trigger set? trigger/current_trigger)", path,
               errno_text(-rc, eb, sizeof eb));
