@@ -8,7 +8,10 @@
 #include <algorithm>
 #include <string>
 
+#include "can_sender.hpp"
 #include "config_test_util.hpp"
+#include "j1939_sender.hpp"
+#include "mavlink_sender.hpp"
 
 using att::test::errors_of;
 using att::test::ok;
@@ -32,10 +35,18 @@ TEST(ConfigNames, InterfaceNamesFollowTheKernelsRules) {
     }
   }
   // 15 bytes, the longest name, and the usual forms stand.
-  EXPECT_EQ(ok("[j1939]\ninterface = \"fifteen_chars_x\"\n").j1939.params.interface,
+  EXPECT_EQ(ok("[j1939]\ninterface = \"fifteen_chars_x\"\n")
+                .outputs.params.get<att::io::J1939SenderParams>("j1939")
+                .interface,
             "fifteen_chars_x");
-  EXPECT_EQ(ok("[can]\ninterface = \"vcan0\"\n").can.params.interface, "vcan0");
-  EXPECT_EQ(ok("[can]\ninterface = \"can-bus.1\"\n").can.params.interface, "can-bus.1");
+  EXPECT_EQ(ok("[can]\ninterface = \"vcan0\"\n")
+                .outputs.params.get<att::io::CanSenderParams>("can")
+                .interface,
+            "vcan0");
+  EXPECT_EQ(ok("[can]\ninterface = \"can-bus.1\"\n")
+                .outputs.params.get<att::io::CanSenderParams>("can")
+                .interface,
+            "can-bus.1");
 }
 
 TEST(ConfigNames, MavlinkTargetsAreNumericWithADecimalPort) {
@@ -49,5 +60,8 @@ TEST(ConfigNames, MavlinkTargetsAreNumericWithADecimalPort) {
   // Link-local with its interface (by name, whether or not it exists now, or by index).
   for (const std::string good : {"127.0.0.1:14550", "[::1]:14550", "[fe80::1%eth0]:14550",
                                  "[fe80::1%2]:14550", "10.0.0.255:65535"})
-    EXPECT_EQ(ok("[mavlink]\ntarget = \"" + good + "\"\n").mavlink.params.target, good);
+    EXPECT_EQ(ok("[mavlink]\ntarget = \"" + good + "\"\n")
+                  .outputs.params.get<att::io::MavlinkSenderParams>("mavlink")
+                  .target,
+              good);
 }
