@@ -330,7 +330,7 @@ fit has no redundancy and says so: its residual is 0 by construction and checks
 nothing. With more, a residual rms above the samples' own noise (the largest per-axis
 standard deviation in a pose; a pose mean's noise is a small fraction of it) is
 warned about: the poses disagree (a face visited twice with another scale, a drift, a
-pose taken while moving). The guided commands (*calibrate*, *accel-calibrate*,
+pose taken while moving). *record* and the guided commands (*calibrate*, *accel-calibrate*,
 *mag-calibrate*, *level*) write a file: *-* is refused there.
 
 *-i*, *--input* _CSV_

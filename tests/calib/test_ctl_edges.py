@@ -77,6 +77,20 @@ class Options:
                               r.stderr)
                 self.assertNotIn("0.100000", r.stderr)
 
+    def test_an_output_of_dash_is_refused_where_it_cannot_be_standard_output(self):
+        # The guided commands and record write files: "-" is no file name there (it
+        # means standard output for replay, fit, accel-fit and mag-fit).
+        cwd = tempfile.mkdtemp(prefix="ctl-dash-")
+        self.addCleanup(shutil.rmtree, cwd, ignore_errors=True)
+        for args in (["record", "-o", "-", "-d", "1"], ["calibrate", "-o", "-"],
+                     ["accel-calibrate", "-o", "-"], ["mag-calibrate", "-o", "-"],
+                     ["level", "-o", "-"]):
+            with self.subTest(args=args):
+                r = ctl("--socket", os.path.join(cwd, "none.sock"), *args, cwd=cwd)
+                self.assertNotEqual(r.returncode, 0, r.stderr)
+                self.assertIn("'-' (standard output) is for the offline commands", r.stderr)
+                self.assertEqual(os.listdir(cwd), [])
+
     def test_every_client_subcommand_lists_the_global_options(self):
         for sub in ("get", "stats", "reload", "watch", "raw", "record", "calibrate"):
             with self.subTest(sub=sub):

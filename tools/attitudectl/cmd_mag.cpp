@@ -110,6 +110,11 @@ int run_mag_fit(const MagFitOptions& o) {
 }
 
 int run_mag_calibrate(const ClientOptions& c, const MagCalibrateOptions& o) {
+  std::string err;
+  if (is_stdout(o.output) && !check_output_writable(o.output, &err)) {  // before connecting
+    std::cerr << "attitudectl: " << err << "\n";
+    return kExitUsage;
+  }
   RawStream raw;
   if (int rc = start_raw_stream(&raw, c.socket, 0.0)) return rc;  // every field
   const std::string output = o.output.empty() ? raw.tempcal_file() : o.output;
@@ -124,7 +129,6 @@ int run_mag_calibrate(const ClientOptions& c, const MagCalibrateOptions& o) {
                  "give --output\n";
     return kExitUsage;
   }
-  std::string err;
   if (!check_output_writable(output, &err)) {
     std::cerr << "attitudectl: " << err << "; nothing recorded\n";
     return 1;

@@ -15,6 +15,7 @@
 #include "atomic_file.hpp"
 #include "commands.hpp"
 #include "csv.hpp"
+#include "output_file.hpp"
 #include "raw_stream.hpp"
 
 namespace att::ctl {
@@ -35,6 +36,11 @@ bool write_mag_cells(std::FILE* f, bool with_mag, const std::optional<MagSample>
 }  // namespace
 
 int run_record(const ClientOptions& c, const RecordOptions& o) {
+  if (is_stdout(o.output)) {  // not a file named "-"
+    std::cerr << "attitudectl: record: '-' (standard output) is for the offline commands; "
+                 "record writes its CSV atomically into a file\n";
+    return kExitUsage;
+  }
   RawStream raw;
   if (int rc = start_raw_stream(&raw, c.socket, o.rate_hz)) return rc;
   std::string err;
