@@ -232,8 +232,15 @@ class Daemon(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertIn("self_test", r.stdout)
         self.assertIn("gyro_x", r.stdout)
-        self.assertIsNone(re.search(r"\d\.\d{6,}", r.stdout), r.stdout)
-        self.assertIsNone(re.search(r"\d{5,}\.\d", r.stdout), r.stdout)
+        # At most three significant digits in every number of the lines that had 17
+        # ("0.000869" has three).
+        lines = [l for l in r.stdout.splitlines()
+                 if l.split()[0] in ("self_test", "accel", "sample_period") or "gyro_x" in l]
+        self.assertGreaterEqual(len(lines), 3, r.stdout)
+        for l in lines:
+            for num in re.findall(r"\d+\.\d+", l):
+                digits = num.replace(".", "").lstrip("0")
+                self.assertLessEqual(len(digits), 3, l)
         drift = [l for l in r.stdout.splitlines() if l.split()[0] == "sample_period"]
         self.assertTrue(drift, r.stdout)
         for l in drift:
