@@ -77,6 +77,20 @@ class Options:
                               r.stderr)
                 self.assertNotIn("0.100000", r.stderr)
 
+    def test_an_output_of_dash_is_refused_where_it_cannot_be_standard_output(self):
+        # The guided commands and record write files: "-" is no file name there (it
+        # means standard output for replay, fit, accel-fit and mag-fit).
+        cwd = tempfile.mkdtemp(prefix="ctl-dash-")
+        self.addCleanup(shutil.rmtree, cwd, ignore_errors=True)
+        for args in (["record", "-o", "-", "-d", "1"], ["calibrate", "-o", "-"],
+                     ["accel-calibrate", "-o", "-"], ["mag-calibrate", "-o", "-"],
+                     ["level", "-o", "-"]):
+            with self.subTest(args=args):
+                r = ctl("--socket", os.path.join(cwd, "none.sock"), *args, cwd=cwd)
+                self.assertNotEqual(r.returncode, 0, r.stderr)
+                self.assertIn("'-' (standard output) is for the offline commands", r.stderr)
+                self.assertEqual(os.listdir(cwd), [])
+
     def test_every_client_subcommand_lists_the_global_options(self):
         for sub in ("get", "stats", "reload", "watch", "raw", "record", "calibrate"):
             with self.subTest(sub=sub):
@@ -218,8 +232,15 @@ class Daemon(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertIn("self_test", r.stdout)
         self.assertIn("gyro_x", r.stdout)
-        self.assertIsNone(re.search(r"\d\.\d{6,}", r.stdout), r.stdout)
-        self.assertIsNone(re.search(r"\d{5,}\.\d", r.stdout), r.stdout)
+        # At most three significant digits in every number of the lines that had 17
+        # ("0.000869" has three).
+        lines = [l for l in r.stdout.splitlines()
+                 if l.split()[0] in ("self_test", "accel", "sample_period") or "gyro_x" in l]
+        self.assertGreaterEqual(len(lines), 3, r.stdout)
+        for l in lines:
+            for num in re.findall(r"\d+\.\d+", l):
+                digits = num.replace(".", "").lstrip("0")
+                self.assertLessEqual(len(digits), 3, l)
         drift = [l for l in r.stdout.splitlines() if l.split()[0] == "sample_period"]
         self.assertTrue(drift, r.stdout)
         for l in drift:
