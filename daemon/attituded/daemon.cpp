@@ -24,6 +24,7 @@
 #include "drivers/mag_registry.hpp"
 #include "json_encode.hpp"
 #include "log.hpp"
+#include "loop_stall.hpp"
 #include "output.hpp"
 #include "output_registry.hpp"
 #include "rt_loop.hpp"
@@ -338,6 +339,7 @@ struct Daemon {
   io::StatsSections stats;  // the STATS document, every output's section among them
   TempcalState tempcal;
   OutageLog outage;
+  io::LoopStallCover stall_cover{0.0};  // set up with the loop's period
   int epfd = -1, sigfd = -1, timerfd = -1;
   std::uint64_t last_beat = 0;
   double watchdog_interval_s = 0.0;  // 0 = no watchdog
@@ -616,6 +618,7 @@ bool Daemon::setup(std::string* error) {
   }
 
   handoff = std::make_unique<io::Handoff>();
+  stall_cover = io::LoopStallCover(1.0 / cfg.loop.rate_hz);
   LoopParams lp;
   lp.rate_hz = cfg.loop.rate_hz;
   lp.priority = cfg.loop.priority;
@@ -769,8 +772,18 @@ void Daemon::io_loop() {
     }
     // Drain first: a "get" answered below then has the newest sample, even while the
     // drain timer sleeps over samples no output wants.
-    last_sample_t_s = io::deliver_samples(handoff->stream, outputs, last_sample_t_s);
+    last_sample_t_s =
+        io::deliver_samples(handoff->stream, outputs, last_sample_t_s, stall_cover.seq_offset());
     const double now = mono_s();
+    // A loop stalled in a transfer: its ticks, flagged stale, from the I/O side.
+    bool stood_in = false;
+    for (io::AttitudeSnapshot s;
+         stall_cover.due(handoff->heartbeat.count(), now, handoff->latest.read(), &s);) {
+      for (const auto& out : outputs) out->on_sample(s);
+      stood_in = true;
+    }
+    if (stood_in)
+      for (const auto& out : outputs) out->end_of_samples();
     for (const auto& out : outputs) out->on_poll(now);
     periodic(now);
     reload_answer_when_taken(now);

@@ -5,10 +5,12 @@
 
 namespace att::io {
 
-double deliver_samples(SnapshotRing& ring, const Outputs& outputs, double last_t_s) {
+double deliver_samples(SnapshotRing& ring, const Outputs& outputs, double last_t_s,
+                       std::uint64_t seq_offset) {
   AttitudeSnapshot snap;
   bool any = false;
   while (ring.pop(&snap)) {
+    snap.seq += seq_offset;
     for (const auto& out : outputs) out->on_sample(snap);
     last_t_s = snap.t_s;
     any = true;

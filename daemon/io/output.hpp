@@ -82,8 +82,10 @@ using SnapshotRing = SpscRing<AttitudeSnapshot, kSnapshotRingCapacity>;
 
 // Pops every snapshot in the ring and hands each to every output, in order, then calls
 // every output's end_of_samples() when it popped any. Returns the t_s of the newest one
-// popped, or last_t_s when the ring was empty.
-double deliver_samples(SnapshotRing& ring, const Outputs& outputs, double last_t_s);
+// popped, or last_t_s when the ring was empty. seq_offset is added to each one's seq
+// (LoopStallCover::seq_offset(): the seqs its stand-in ticks took).
+double deliver_samples(SnapshotRing& ring, const Outputs& outputs, double last_t_s,
+                       std::uint64_t seq_offset = 0);
 // The earliest next_output_due_s of the outputs, s (+inf: none wants a sample).
 double earliest_output_due_s(const Outputs& outputs);
 // Samples after the one stamped last_sample_t_s up to the first that falls due at

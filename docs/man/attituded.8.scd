@@ -78,6 +78,9 @@ Counter with the same Status bits (*stale* is bit 11); MAVLink HEARTBEAT says
 *MAV_STATE_CRITICAL*. The first valid sample clears both flags. One line is logged when
 an outage begins (error priority, naming the errno, register or check that failed) and
 one when it ends (notice, with its duration); at most one outage per 10 s is logged.
+A loop stalled inside one transfer publishes nothing: once its heartbeat has stopped
+for 0.25 s the I/O thread publishes the last estimate flagged *stale* at the loop's
+period, *age* growing, until the loop runs again.
 
 A chip that is absent or wrong at start-up does not stop the daemon either: it logs the
 failed check, sends *READY=1* with *STATUS=... SENSOR FAULT at start-up, retrying with

@@ -16,6 +16,7 @@
 
 #include "can_sender.hpp"
 #include "json_encode.hpp"
+#include "loop_stall.hpp"
 #include "output.hpp"
 #include "socket_server.hpp"
 
@@ -173,3 +174,36 @@ TEST(CounterTable, SocketSectionHasTheDocumentedKeys) {
 
 }  // namespace
 }  // namespace att::io
+
+TEST(LoopStallCover, StandsInForTheTicksOfAStalledLoopAfterItsHeartbeatStops) {
+  // Loop at 100 Hz (10 ms); its last snapshot seq 7 at t = 1.0 s, fresh (age 0). The
+  // heartbeat stops at 1.0 s: nothing until 1.25 s (kStallAfter_s), then one stand-in
+  // per 10 ms, age = t - 1.0, seq 8, 9, ... and stale; the loop's next one is 7 + 1 +
+  // seq_offset().
+  const double period_s = 0.01;
+  att::io::LoopStallCover cover(period_s);
+  att::io::AttitudeSnapshot latest{};
+  latest.seq = 7;
+  latest.t_s = 1.0;
+  latest.flags = att::kFlagNoTempcal;
+  att::io::AttitudeSnapshot out{};
+  EXPECT_FALSE(cover.due(40, 1.0, latest, &out));
+  EXPECT_FALSE(cover.due(40, 1.0 + 0.24, latest, &out));
+  ASSERT_TRUE(cover.due(40, 1.0 + 0.25, latest, &out));
+  EXPECT_EQ(out.seq, 8u);
+  EXPECT_DOUBLE_EQ(out.t_s, 1.25);
+  EXPECT_DOUBLE_EQ(out.age_s, 0.25);
+  EXPECT_EQ(out.flags, std::uint32_t{att::kFlagNoTempcal} | att::kFlagStale);
+  EXPECT_FALSE(cover.due(40, 1.255, latest, &out));  // once per period
+  ASSERT_TRUE(cover.due(40, 1.2601, latest, &out));
+  EXPECT_EQ(out.seq, 9u);
+  EXPECT_NEAR(out.age_s, 0.26, 1e-12);
+  // The I/O thread slept 3 periods: one stand-in, its seq counting the skipped ones.
+  ASSERT_TRUE(cover.due(40, 1.295, latest, &out));
+  EXPECT_EQ(out.seq, 12u);
+  EXPECT_NEAR(out.t_s, 1.29, 1e-12);
+  EXPECT_EQ(cover.seq_offset(), 5u);
+  // The loop beats again: no more stand-ins.
+  EXPECT_FALSE(cover.due(41, 1.30, latest, &out));
+  EXPECT_FALSE(cover.due(41, 1.40, latest, &out));
+}

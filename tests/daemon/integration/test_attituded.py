@@ -785,6 +785,42 @@ class Outage(DaemonTest):
         said = float(recoveries[0].split(" after ")[1].split(" s")[0])
         self.assertAlmostEqual(said, gap, delta=0.002)
 
+    def test_a_loop_stalled_in_one_transfer_is_served_stale_at_the_rate(self):
+        # One transfer blocks 1.5 s (from 2 s). The loop publishes nothing meanwhile; the
+        # I/O side sees its heartbeat stop and after LoopStallCover's 0.25 s serves the
+        # last sample flagged stale, one per loop period, with age = t - its t.
+        stall_after_s, block_s = 0.25, 1.5
+        d = self.start(sim='scenario = "rest"\n[sensor.sim.faults]\nblock = [2.0, 1.5]')
+        stream, answers = self.collect(d, 4.5, get_every_s=0.1)
+        first, end = self.outage_of(stream)
+        before, stale, after = stream[first - 1], stream[first:end], stream[end]
+        self.assertEqual(before["age"], 0)
+        # From stall_after_s after the last sample (plus a wake-up's delay) ...
+        self.assertGreaterEqual(stale[0]["age"], stall_after_s - self.PERIOD)
+        self.assertLess(stale[0]["age"], stall_after_s + 0.15)
+        # ... to the transfer's end, at the loop's rate (a loaded machine may skip some).
+        self.assertGreater(stale[-1]["age"], block_s - 0.1)
+        self.assertLess(stale[-1]["age"], block_s + 0.3)
+        self.assertGreater(len(stale), 0.5 * (block_s - stall_after_s) / self.PERIOD,
+                           "the stream went quiet")
+        for prev, m in zip([before] + stale, stale + [after]):
+            self.assertGreater(m["seq"], prev["seq"])
+            self.assertGreater(m["t"], prev["t"])
+        for prev, m in zip(stale, stale[1:]):
+            # seq +1 per period: the periods between two messages are their seq's step.
+            self.assertAlmostEqual(m["t"] - prev["t"], (m["seq"] - prev["seq"]) * self.PERIOD,
+                                   delta=1e-6)
+        for m in stale:
+            self.assertAlmostEqual(m["age"], m["t"] - before["t"], delta=1e-6)
+            self.assertAlmostEqual(m["roll"], before["roll"], delta=1e-9)  # last estimate
+        self.assertNotIn("stale", after["flags"])
+        self.assertEqual(after["age"], 0)
+        mid = [a for a in answers if stale[0]["t"] <= a["t"] <= stale[-1]["t"]]
+        self.assertGreaterEqual(len(mid), 3, "get answered during the stall")
+        for a in mid:
+            self.assertIn("stale", a["flags"])
+            self.assertGreaterEqual(a["age"], stall_after_s - self.PERIOD)
+
     def two_attitudes_before_the_first_sample(self, d, pause_s):
         """Two `get` answers pause_s apart while no valid sample has come yet: both flagged
         sensor_fault, stale and initializing, the second with a later seq."""
