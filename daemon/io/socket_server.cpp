@@ -465,7 +465,7 @@ void SocketServer::handle_command(Client* c, const Command& cmd) {
       c->awaiting_reload = true;
       calling_reload_ = true;
       try {
-        callbacks_.reload([this, id = c->id](ReloadResult r) { finish_reload(id, r); });
+        callbacks_.reload([this, id = c->id](const ReloadResult& r) { finish_reload(id, r); });
       } catch (...) {
         calling_reload_ = false;
         c->awaiting_reload = false;

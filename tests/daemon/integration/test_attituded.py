@@ -1161,7 +1161,7 @@ t_max = 100.0
         self.assertEqual(r.stdout.splitlines()[0], d.config)
         self.assertEqual(json.loads(r.stdout.split("\n", 1)[1])["filter"]["tau_s"], 2.0)
 
-    def test_reloads_are_rate_limited_per_client_and_log_one_line_each(self):
+    def test_reloads_are_rate_limited_per_uid_and_log_one_line_each(self):
         d = self.start()
         c = d.client()
         c.send("".join(json.dumps({"cmd": "reload"}) + "\n" for _ in range(20)))
