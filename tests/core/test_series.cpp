@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include <Eigen/Geometry>
@@ -45,6 +46,19 @@ TEST(Series, ExpNegWithinItsTruncationBoundOfLibmOverZeroTo0p02) {
   EXPECT_LE(excess, 0.0) << "largest error " << worst;
   // The range covers 2 dt / (sqrt(2) tau) for dt up to 24 ms at the default tau of 1.75 s.
   EXPECT_GE(series::kExpNegMax, 2.0 * 0.024 / (std::sqrt(2.0) * 1.75));
+}
+
+// Relative to the result: the heading's gains are small numbers.
+TEST(Series, OneMinusExpNegWithinItsTruncationBoundOfExpm1RelativeOverZeroTo0p02) {
+  double worst = 0.0;
+  for (int i = 1; i < kPoints; ++i) {
+    const double x = series::kExpNegMax * i / (kPoints - 1);
+    const double ref = -std::expm1(-x);
+    const double rel = std::abs(series::one_minus_exp_neg(x) - ref) / ref;
+    EXPECT_LE(rel, std::pow(x, 7) / factorial(8) + kRounding) << x;
+    worst = std::max(worst, rel);
+  }
+  std::printf("largest relative error %.3g\n", worst);
 }
 
 TEST(Series, CosOfAHalfAngleWithinItsTruncationBoundOfLibmUpTo0p05Rad) {

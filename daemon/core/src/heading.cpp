@@ -8,6 +8,7 @@
 
 #include "attitude/complementary_filter.hpp"
 #include "attitude/rotation.hpp"
+#include "attitude/series.hpp"
 
 namespace att {
 namespace {
@@ -17,7 +18,8 @@ constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 // 1 - exp(-dt / tau): the first-order low-pass gain; tau <= 0 gives 0 (disabled).
 double gain_from_tau(double tau_s, double dt_s) {
   if (!(tau_s > 0.0) || !(dt_s > 0.0)) return 0.0;
-  return -std::expm1(-dt_s / tau_s);
+  const double x = dt_s / tau_s;  // small at the sample rates the gyro and the field come at
+  return x <= series::kExpNegMax ? series::one_minus_exp_neg(x) : -std::expm1(-x);
 }
 
 // |a - ref| within th (th >= 0).

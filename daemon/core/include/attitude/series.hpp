@@ -16,6 +16,16 @@ inline double exp_neg(double x) {
               x / 2.0 * (1.0 - x / 3.0 * (1.0 - x / 4.0 * (1.0 - x / 5.0 * (1.0 - x / 6.0)))));
 }
 
+// 1 - exp(-x) = -expm1(-x) for 0 <= x <= kExpNegMax, to a relative error: x times the
+// terms to x^6 of (1 - exp(-x)) / x, relative error <= x^7 / 8! <= 3.2e-17.
+inline double one_minus_exp_neg(double x) {
+  return x *
+         (1.0 -
+          x / 2.0 *
+              (1.0 -
+               x / 3.0 * (1.0 - x / 4.0 * (1.0 - x / 5.0 * (1.0 - x / 6.0 * (1.0 - x / 7.0))))));
+}
+
 // cos(h) and sin(h) / h from h2 = h^2, for h2 <= kHalfAngleSqMax (|h| <= 0.05 rad): the
 // terms to h^8, errors <= h^10 / 10! <= 2.7e-20 and h^10 / 11! <= 2.5e-21.
 inline constexpr double kHalfAngleSqMax = 0.0025;
