@@ -147,11 +147,15 @@ bool IioImu::read_identity() {
   }
   kernel_driver_[0] = '\0';
   char link[kPathMax];
-  if (attr_path(path, "device/driver")) {
+  // The chip's device is the IIO device's parent directory (an I2C client, "0-0068"):
+  // "<dir>/.." resolves through the /sys/bus/iio/devices symlink to it.
+  for (const char* rel : {"../driver", "device/driver"}) {
+    if (!attr_path(path, rel)) continue;
     const ssize_t n = ::readlink(path, link, sizeof link - 1);
     if (n > 0) {
       link[n] = '\0';
       std::snprintf(kernel_driver_, sizeof kernel_driver_, "%.63s", base_name(link));
+      break;
     }
   }
   return join_path(chardev_, sizeof chardev_, config_.dev_dir.c_str(), base_name(dir_));

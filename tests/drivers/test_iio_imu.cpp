@@ -243,6 +243,9 @@ TEST(IioImuRaw, GivenTwoDevices_ThenTheFirstWithTheNameIsUsed) {
   tree.add_mpu6050(0, false);
   FakeIioTree::put(tree.dev(0) / "name", "icm42600\n");
   tree.add_mpu6050(2, false);
+  // The chip's device (here the tree's sys/, the IIO devices' parent) with its driver.
+  fs::create_directory_symlink("../bus/i2c/drivers/inv-mpu6050-i2c",
+                               tree.root() / "sys" / "driver");
   ManualClock clock;
   IioImu imu(clock, tree.config("mpu6050"));
   ASSERT_TRUE(imu.init()) << imu.last_error();
@@ -253,6 +256,7 @@ TEST(IioImuRaw, GivenTwoDevices_ThenTheFirstWithTheNameIsUsed) {
   EXPECT_EQ(std::string(info.entries()[0].text.data()), tree.dev(2).string());
   EXPECT_EQ(std::string(info.entries()[1].text.data()), "mpu6050");
   EXPECT_EQ(std::string(info.entries()[2].text.data()), "raw");
+  EXPECT_EQ(std::string(info.entries()[3].text.data()), "inv-mpu6050-i2c");
   EXPECT_EQ(std::string(info.entries()[4].text.data()),
             "accel_x,accel_y,accel_z,anglvel_x,anglvel_y,anglvel_z,temp");
 }

@@ -69,7 +69,8 @@ fi
 [ -n "$kpkg" ] || fail "cannot resolve linux-image-amd64"
 kver=${kpkg#linux-image-}
 kdir=$cache/$kpkg
-if [ ! -f "$kdir/boot/vmlinuz-$kver" ] || [ ! -f "$kdir/lib/modules/$kver/kernel/net/can/j1939/can-j1939.ko" ]; then
+if [ ! -f "$kdir/boot/vmlinuz-$kver" ] || [ ! -f "$kdir/lib/modules/$kver/kernel/net/can/j1939/can-j1939.ko" ] ||
+   [ ! -f "$kdir/lib/modules/$kver/kernel/drivers/iio/imu/inv_mpu6050/inv-mpu6050-i2c.ko" ]; then
   deb=$(ls "$cache"/"${kpkg}"_*.deb 2>/dev/null | head -n 1 || true)
   if [ -z "$deb" ]; then
     echo "e2e: downloading $kpkg"
@@ -79,13 +80,19 @@ if [ ! -f "$kdir/boot/vmlinuz-$kver" ] || [ ! -f "$kdir/lib/modules/$kver/kernel
     [ -n "$deb" ] || fail "apt-get download $kpkg failed"
   fi
   rm -rf "$kdir.tmp" && mkdir -p "$kdir.tmp"
-  # Only the kernel and the eight modules the test loads (dpkg -x of the whole package
+  # Only the kernel and the modules the test loads (dpkg -x of the whole package
   # would unpack ~400 MB).
   m=./lib/modules/$kver/kernel
   dpkg-deb --fsys-tarfile "$deb" | tar -x -C "$kdir.tmp" \
     "./boot/vmlinuz-$kver" "$m/net/can/can.ko" "$m/net/can/can-raw.ko" \
     "$m/drivers/net/can/dev/can-dev.ko" "$m/drivers/net/can/vcan.ko" "$m/net/can/j1939/can-j1939.ko" \
-    "$m/drivers/i2c/i2c-smbus.ko" "$m/drivers/i2c/i2c-dev.ko" "$m/drivers/i2c/i2c-stub.ko" ||
+    "$m/drivers/i2c/i2c-smbus.ko" "$m/drivers/i2c/i2c-dev.ko" "$m/drivers/i2c/i2c-stub.ko" \
+    "$m/drivers/iio/industrialio.ko" "$m/drivers/iio/buffer/kfifo_buf.ko" \
+    "$m/drivers/iio/buffer/industrialio-triggered-buffer.ko" \
+    "$m/drivers/iio/common/inv_sensors/inv_sensors_timestamp.ko" "$m/drivers/i2c/i2c-mux.ko" \
+    "$m/drivers/iio/imu/inv_mpu6050/inv-mpu6050.ko" "$m/drivers/iio/imu/inv_mpu6050/inv-mpu6050-i2c.ko" \
+    "$m/drivers/iio/imu/bmi160/bmi160_core.ko" "$m/drivers/iio/imu/bmi160/bmi160_i2c.ko" \
+    "$m/drivers/iio/imu/inv_icm42600/inv-icm42600.ko" "$m/drivers/iio/imu/inv_icm42600/inv-icm42600-i2c.ko" ||
     fail "unpacking $deb"
   rm -rf "$kdir" && mv "$kdir.tmp" "$kdir"
 fi

@@ -633,6 +633,128 @@ mag_run qmc 123
 
 rm -f /tmp/jitter.on
 wait $jitter_pid 2>/dev/null
+
+# ---------------------------------------------------------------- the kernel's IIO driver
+# inv_mpu6050 bound to the stub at 0x68 (no IRQ: raw channels only). Its defaults are
+# +-2 g (16384 LSB/g, in_accel_scale 0.000598 m/s^2) and +-2000 deg/s; the temperature is
+# (raw + 12420) * 2.941176 milli degC, the datasheet's raw / 340 + 36.53 to 0.001 degC.
+# The attitude is the ratio of the accel counts, so the kernel's rounded scale leaves it
+# exact; the accel in g is within 0.1 % of the datasheet's (0.000598 / (9.80665 / 16384)).
+phase "iio: inv_mpu6050 on the stub"
+I2CDEV=/sys/bus/i2c/devices/i2c-$BUS
+iio_dev() {  # NAME: the sysfs dir of the first IIO device with that name, waiting up to 5 s
+  for _ in $(seq 50); do
+    for d in /sys/bus/iio/devices/iio:device*; do
+      [ "$(cat $d/name 2>/dev/null)" = "$1" ] && { echo $d; return 0; }
+    done
+    sleep 0.1
+  done
+  return 1
+}
+for m in drivers/iio/industrialio.ko drivers/iio/buffer/kfifo_buf.ko \
+         drivers/iio/buffer/industrialio-triggered-buffer.ko \
+         drivers/iio/common/inv_sensors/inv_sensors_timestamp.ko drivers/i2c/i2c-mux.ko \
+         drivers/iio/imu/inv_mpu6050/inv-mpu6050.ko drivers/iio/imu/inv_mpu6050/inv-mpu6050-i2c.ko; do
+  insmod $KMOD/$m 2>/tmp/insmod.err || bad "insmod $m: $(cat /tmp/insmod.err)"
+done
+ROLL_I=-25; PITCH_I=15
+ACCEL_LSB_PER_G=16384
+i2cset -y $BUS $ADDR 0x75 0x68 b
+i2cset -y $BUS $ADDR 0x3B $(burst_bytes $ROLL_I $PITCH_I $TEMP_C 0) i
+echo mpu6050 $ADDR > $I2CDEV/new_device
+if dir=$(iio_dev mpu6050); then
+  ok "inv_mpu6050 probed: $dir, in_accel_scale $(cat $dir/in_accel_scale), driver $(basename "$(readlink /sys/bus/i2c/devices/$BUS-00${ADDR#0x}/driver)")"
+else
+  bad "inv_mpu6050 did not probe: $(dmesg | grep -i mpu | tail -n 3)"
+fi
+
+# driver = "mpu6050" on the bound address: refused, naming the kernel driver and the way.
+write_config "0x68"
+attituded --config $CFG > /tmp/busy.log 2>&1
+rc=$?
+[ $rc -ne 0 ] && ok "mpu6050 on the bound address: attituded exits $rc" || bad "mpu6050 on the bound address started"
+if grep -q "inv-mpu6050-i2c" /tmp/busy.log && grep -q 'sensor.driver = "iio"' /tmp/busy.log; then
+  ok "refusal names the kernel driver and driver = \"iio\": $(grep -o 'Device or resource busy.*' /tmp/busy.log | head -n 1)"
+else
+  bad "refusal without the kernel driver: $(cat /tmp/busy.log)"
+fi
+
+# The daemon through it, raw mode.
+$AWK '/^driver = "mpu6050"$/ { print "driver = \"iio\""; next } { print }' $CFG > $CFG.iio
+printf '[sensor.iio]\ndevice = "mpu6050"\nmode = "raw"\n' >> $CFG.iio
+attituded --config $CFG.iio > $LOG 2>&1 &
+daemon_pid=$!
+for i in $(seq 50); do [ -S $SOCK ] && break; sleep 0.1; done
+[ -S $SOCK ] || die "attituded (iio) did not create $SOCK"
+sleep 2   # 8 tau_s
+capture iioA 2
+near "iio: CAN roll, deg" "$(get /tmp/iioA.sum ATTITUDE.mean.Roll)" $ROLL_I $ANGLE_TOL_DEG
+near "iio: CAN pitch, deg" "$(get /tmp/iioA.sum ATTITUDE.mean.Pitch)" $PITCH_I $ANGLE_TOL_DEG
+expect $ROLL_I $PITCH_I
+near "iio: CAN Temperature, degC" "$(get /tmp/iioA.sum ACCEL_TEMP.mean.Temperature)" "$EXP_TEMP" 0.05
+near "iio: CAN AccZ, g" "$(get /tmp/iioA.sum ACCEL_TEMP.mean.AccZ)" "$EXP_ACC3" 0.002
+same "iio: CAN frames with sensor_fault" "$(get /tmp/iioA.sum ATTITUDE.status_bit.8)" 0
+attitudectl --json --socket $SOCK get | jq -r '"roll=\(.roll)", "pitch=\(.pitch)", "temp=\(.temp)",
+  "accel1=\(.accel[0])", "accel2=\(.accel[1])", "accel3=\(.accel[2])"' > /tmp/get
+near "iio: socket roll, deg" "$(get /tmp/get roll)" $ROLL_I $ANGLE_TOL_DEG
+near "iio: socket pitch, deg" "$(get /tmp/get pitch)" $PITCH_I $ANGLE_TOL_DEG
+near "iio: socket temp, degC" "$(get /tmp/get temp)" "$EXP_TEMP" 0.01
+for a in 1 2 3; do
+  eval "exp=\$EXP_ACC$a"
+  near "iio: socket accel[$((a - 1))], g" "$(get /tmp/get accel$a)" "$exp" 0.002
+done
+stats /tmp/st
+same "iio: STATS sensor.driver" "$(get /tmp/st sensor.driver)" iio
+same "iio: STATS sensor.name" "$(get /tmp/st sensor.name)" mpu6050
+same "iio: STATS sensor.mode" "$(get /tmp/st sensor.mode)" raw
+same "iio: STATS sensor.kernel_driver" "$(get /tmp/st sensor.kernel_driver)" inv-mpu6050-i2c
+same "iio: STATS sensor.channels" "$(get /tmp/st sensor.channels)" \
+  accel_x,accel_y,accel_z,anglvel_x,anglvel_y,anglvel_z,temp
+same "iio: sensor state" "$(get /tmp/st sensor.state)" running
+
+# The device goes (delete_device unbinds inv_mpu6050) and comes back.
+phase "iio: delete_device, new_device"
+echo $ADDR > $I2CDEV/delete_device
+sleep 1
+stats /tmp/st0
+case ",$(get /tmp/st0 sensor.flags)," in
+  *,sensor_fault,*) ok "iio gone: sensor_fault" ;;
+  *) bad "iio gone: flags '$(get /tmp/st0 sensor.flags)'" ;;
+esac
+same "iio gone: sensor state" "$(get /tmp/st0 sensor.state)" reopen_pending
+attitudectl --json --socket $SOCK get | jq -r '.flags | join(",")' > /tmp/gflags
+case ",$(cat /tmp/gflags)," in
+  *,stale,*) ok "iio gone: socket ATTITUDE flagged stale" ;;
+  *) bad "iio gone: socket flags '$(cat /tmp/gflags)'" ;;
+esac
+echo mpu6050 $ADDR > $I2CDEV/new_device
+iio_dev mpu6050 > /dev/null || bad "inv_mpu6050 did not probe again"
+sleep 2   # the back-off is at most 1 s
+stats /tmp/st1
+same "iio back: sensor state" "$(get /tmp/st1 sensor.state)" running
+same "iio back: sensor flags" "$(get /tmp/st1 sensor.flags)" ""
+atleast "iio back: sensor.recoveries" "$(get /tmp/st1 sensor.recoveries)" 1
+attitudectl --json --socket $SOCK get | jq -r '"roll=\(.roll)"' > /tmp/get
+near "iio back: socket roll, deg" "$(get /tmp/get roll)" $ROLL_I $ANGLE_TOL_DEG
+kill -TERM $daemon_pid; wait $daemon_pid; rc=$?
+same "iio: attituded exit status" $rc 0
+echo $ADDR > $I2CDEV/delete_device
+
+# Other chip families on the stub: which of the kernel's drivers probe (reported, not
+# judged: a driver that waits for a status bit the register store never sets cannot).
+phase "iio: other chip families"
+for fam in "bmi160 0xd1 0x00 bmi160/bmi160_core.ko bmi160/bmi160_i2c.ko" \
+           "icm42600 0x40 0x75 inv_icm42600/inv-icm42600.ko inv_icm42600/inv-icm42600-i2c.ko"; do
+  set -- $fam
+  insmod $KMOD/drivers/iio/imu/$4 2>/dev/null; insmod $KMOD/drivers/iio/imu/$5 2>/dev/null
+  i2cset -y $BUS $ADDR $3 $2 b
+  echo "$1 $ADDR" > $I2CDEV/new_device
+  if iio_dev "$1" > /dev/null; then echo "# iio family $1: probed"; else
+    echo "# iio family $1: did not probe: $(dmesg | grep -i "$1" | tail -n 1)"; fi
+  echo $ADDR > $I2CDEV/delete_device 2>/dev/null
+done
+i2cset -y $BUS $ADDR 0x75 0x68 b
+
 if rmmod i2c_stub 2>/tmp/rmmod.err; then ok "rmmod i2c_stub once the daemon has closed the device"; else bad "rmmod i2c_stub after exit: $(cat /tmp/rmmod.err)"; fi
 
 flush
