@@ -10,6 +10,7 @@
 #include "config.hpp"
 #include "config_test_util.hpp"
 #include "drivers/hmc5883l/entry.hpp"
+#include "drivers/iio/entry.hpp"
 #include "drivers/mpu6050/entry.hpp"
 #include "drivers/qmc5883l/entry.hpp"
 #include "drivers/sim/entry.hpp"
@@ -45,6 +46,9 @@ const Hmc5883lConfig& hmc_of(const Config& c) {
 }
 const Qmc5883lConfig& qmc_of(const Config& c) {
   return c.mag.drivers.get<Qmc5883lConfig>("qmc5883l");
+}
+const iio::IioConfig& iio_of(const Config& c) {
+  return c.sensor.drivers.get<iio::IioConfig>("iio");
 }
 const sim::MagFieldParams& magsim_of(const Config& c) {
   return c.mag.drivers.get<sim::MagSimConfig>("sim").field;
@@ -260,6 +264,10 @@ const KeyCheck kDefaultChecks[] = {
     ATT_SAME_IN("sensor.sim.faults.reset_at", sim_of, faults.reset_at_s),
     ATT_SAME_IN("sensor.sim.faults.block", sim_of, faults.blocks),
     ATT_SAME_IN("sensor.sim.faults.whoami", sim_of, whoami),
+    ATT_SAME_IN("sensor.iio.device", iio_of, device),
+    ATT_SAME_IN("sensor.iio.mode", iio_of, mode),
+    ATT_SAME_IN("sensor.iio.rate_hz", iio_of, rate_hz),
+    ATT_SAME_IN("sensor.iio.fault_after", iio_of, fault_after),
     ATT_SAME("mag.driver", mag.driver),
     ATT_SAME("mag.device", mag.device),
     ATT_SAME("mag.address", mag.address),
