@@ -2,7 +2,8 @@
 # Test layers: core (math, closed forms), config (parsers), drivers (against the
 # simulator), daemon (integration against the real binary), e2e (VM), robustness
 # (load, faults, least privilege), fuzz (libFuzzer targets, only with ATT_FUZZ), perf
-# (smoke runs of the bench/ scripts). support: test-only code (the DBC reader).
+# (smoke runs of the bench/ scripts), golden (every output byte against committed
+# captures). support: test-only code (the DBC reader).
 # tests/package is not here: install_test.sh is a stage test of tools/ci/package.sh (it
 # installs and purges the .deb on the machine). client: the Python client
 # (clients/python) against the real binary.
@@ -10,6 +11,6 @@
 # build (tests/daemon/test_socket_server.cpp: 54 s against 37-44 s, 2026-12-16) and
 # gains nothing; the code under test keeps the build type's flags in its libraries.
 add_compile_options(-O1)
-foreach(dir support core config drivers daemon client mavlink j1939 system e2e robustness fuzz perf calib man cross)
+foreach(dir support core config drivers daemon client mavlink j1939 system e2e robustness fuzz perf calib man cross golden)
   add_subdirectory(${dir})
 endforeach()
