@@ -24,7 +24,7 @@ for a in "${arches[@]}"; do
     [ "$(id -u)" -eq 0 ] && dpkg --add-architecture "$a" || sudo dpkg --add-architecture "$a"
   fi
   pkgs+=("g++-$(triplet "$a")" "libi2c-dev:$a" "libgpiod-dev:$a" "libsystemd-dev:$a" "libtomlplusplus-dev:$a"
-         "libgtest-dev:$a" "libgmock-dev:$a")
+         "libgtest-dev:$a" "libgmock-dev:$a" "cyclonedds-dev:$a")
 done
 ci_install "${pkgs[@]}"
 
@@ -53,7 +53,10 @@ native=$PWD/$ci_tree/tests/cross/print_attitude
 #   found"; under qemu-user the spawn reports exit 127 instead (open: see the report).
 # - calib_cli_Daemon: records the emulated daemon's 200 Hz RAW stream and judges its
 #   gaps by the host's witness (the emulated loop missed 5 periods in 3 s): host timing.
-exclude='^attituded_(Load|Basics|Faults|OverrunJudge)$|^robustness_SocketLoad$|^client_RealDaemon$|^e2e_vm(_timing)?$|^calib_cli_(Offline|Daemon)$|^LinuxI2cBusOpen\.GivenCharDeviceThatIsNotI2c_'
+# - ros2_fastdds_daemon: the daemon's DDS received by Fast DDS, whose target libraries
+#   the cross tree does not install (fastddsgen and Fast DDS per architecture would add
+#   minutes); the wire is the same on every architecture, and the main stage checks it.
+exclude='^ros2_fastdds_daemon$|^attituded_(Load|Basics|Faults|OverrunJudge)$|^robustness_SocketLoad$|^client_RealDaemon$|^e2e_vm(_timing)?$|^calib_cli_(Offline|Daemon)$|^LinuxI2cBusOpen\.GivenCharDeviceThatIsNotI2c_'
 verdict=()
 for a in "${arches[@]}"; do
   t=$(triplet "$a")

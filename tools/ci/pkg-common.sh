@@ -18,7 +18,7 @@ ci_install() {
 # Build-machine packages for a release build, its man pages and its package.
 ci_host_packages=(cmake g++ make pkg-config python3 libeigen3-dev libtomlplusplus-dev
   nlohmann-json3-dev libi2c-dev libgpiod-dev libsystemd-dev libcli11-dev libgtest-dev libgmock-dev
-  scdoc man-db dpkg-dev file systemd)
+  scdoc man-db dpkg-dev file systemd cyclonedds-dev cyclonedds-tools)
 
 # The native tree: the main stage builds and tests it, the package and systemd stages
 # package it (built again only for what a stage run alone lacks).

@@ -1,0 +1,68 @@
+// SPDX-License-Identifier: MIT
+#include "ros2_frames.hpp"
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "attitude/flags.hpp"
+#include "drivers/sensor_flags.hpp"
+
+namespace att::io::ros2 {
+namespace {
+
+constexpr double kRadPerDeg = M_PI / 180.0;
+
+// Rotation matrices of the axis maps (their own inverses).
+Eigen::Matrix3d ned_to_enu() {
+  Eigen::Matrix3d m;
+  m << 0, 1, 0, 1, 0, 0, 0, 0, -1;
+  return m;
+}
+Eigen::Matrix3d frd_to_flu_matrix() { return Eigen::Vector3d(1, -1, -1).asDiagonal(); }
+
+}  // namespace
+
+std::array<double, 4> orientation_enu_flu(const std::array<double, 4>& q_nb_wxyz) {
+  const Eigen::Quaterniond q_nb(q_nb_wxyz[0], q_nb_wxyz[1], q_nb_wxyz[2], q_nb_wxyz[3]);
+  // R_enu_flu = M_ned->enu * R_ned_frd * M_flu->frd; both maps are proper rotations.
+  const Eigen::Matrix3d r = ned_to_enu() * q_nb.toRotationMatrix() * frd_to_flu_matrix();
+  Eigen::Quaterniond q(r);
+  q.normalize();
+  if (q.w() < 0.0) q.coeffs() = -q.coeffs();  // the same rotation, w >= 0 as ours
+  return {q.x(), q.y(), q.z(), q.w()};
+}
+
+std::array<double, 3> frd_to_flu(const std::array<double, 3>& v) { return {v[0], -v[1], -v[2]}; }
+
+std::array<double, 9> diagonal_covariance(const std::array<double, 3>& sigma) {
+  std::array<double, 9> c{};
+  for (std::size_t i = 0; i < 3; ++i) c[i * 4] = sigma[i] * sigma[i];
+  return c;
+}
+
+std::array<double, 9> orientation_covariance_rad2(const std::array<double, 3>& std_deg) {
+  return diagonal_covariance(
+      {std_deg[0] * kRadPerDeg, std_deg[1] * kRadPerDeg, std_deg[2] * kRadPerDeg});
+}
+
+RosTime ros_time(std::int64_t wall_ns) {
+  std::int64_t sec = wall_ns / 1'000'000'000;
+  std::int64_t ns = wall_ns % 1'000'000'000;
+  if (ns < 0) {
+    ns += 1'000'000'000;
+    --sec;
+  }
+  return {static_cast<std::int32_t>(sec), static_cast<std::uint32_t>(ns)};
+}
+
+DiagLevel diag_level(std::uint32_t flags, bool have_sample) {
+  if (flags & (kFlagSensorFault | kFlagStuckData | kFlagStale)) return DiagLevel::error;
+  if (!have_sample || (flags & kFlagInitializing)) return DiagLevel::stale;
+  constexpr std::uint32_t kDegraded = kFlagAccelRejected | kFlagSampleRejected | kFlagSamplesLost |
+                                      kFlagSaturated | kFlagSelfTestFailed | kFlagTempcalInvalid |
+                                      kFlagTempClamped | kFlagMagFault | kFlagMagDisturbed;
+  if (flags & kDegraded) return DiagLevel::warn;
+  return DiagLevel::ok;
+}
+
+}  // namespace att::io::ros2

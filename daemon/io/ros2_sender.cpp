@@ -1,0 +1,275 @@
+// SPDX-License-Identifier: MIT
+#include "ros2_sender.hpp"
+
+#include <dds/dds.h>
+
+#include <cmath>
+#include <ctime>
+#include <vector>
+
+#include "drivers/sensor_flags.hpp"
+#include "json_encode.hpp"
+#include "ros2_frames.hpp"
+#include "ros2_msgs.h"
+
+namespace att::io {
+namespace {
+
+constexpr double kRadPerDeg = M_PI / 180.0;
+constexpr double kStandardGravity_m_s2 = 9.80665;  // g0, to turn g into m/s^2
+constexpr int kHistoryDepth = 5;                   // rclcpp's sensor-data and default depth
+
+bool token_char(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+}
+
+std::string_view trim_slashes(std::string_view ns) {
+  if (!ns.empty() && ns.front() == '/') ns.remove_prefix(1);
+  if (!ns.empty() && ns.back() == '/') ns.remove_suffix(1);
+  return ns;
+}
+
+std::int64_t wall_now_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+void set_stamp(builtin_interfaces_msg_dds__Time_* t, std::int64_t wall_ns) {
+  const ros2::RosTime r = ros2::ros_time(wall_ns);
+  t->sec = r.sec;
+  t->nanosec = r.nanosec;
+}
+
+std::string flag_text(std::uint32_t flags) {
+  std::string s;
+  for (const auto& n : flag_names(flags)) {
+    if (!s.empty()) s += ", ";
+    s += n.get<std::string>();
+  }
+  return s;
+}
+
+const char* level_message(ros2::DiagLevel level) {
+  switch (level) {
+    case ros2::DiagLevel::ok: return "OK";
+    case ros2::DiagLevel::warn: return "degraded";
+    case ros2::DiagLevel::error: return "sensor failing or silent";
+    case ros2::DiagLevel::stale: return "no estimate yet";
+  }
+  return "";
+}
+
+}  // namespace
+
+std::string ros2_namespace_error(std::string_view ns) {
+  const std::string_view body = trim_slashes(ns);
+  if (body.empty()) return ns.size() <= 1 ? std::string() : "is only slashes";
+  std::size_t start = 0;
+  while (start <= body.size()) {
+    const std::size_t end = std::min(body.find('/', start), body.size());
+    const std::string_view token = body.substr(start, end - start);
+    if (token.empty()) return "has an empty name between slashes";
+    if (token.front() >= '0' && token.front() <= '9')
+      return "name '" + std::string(token) + "' starts with a digit";
+    for (char c : token)
+      if (!token_char(c))
+        return "name '" + std::string(token) + "' has '" + std::string(1, c) +
+               "' (ROS names are letters, digits and '_')";
+    start = end + 1;
+  }
+  return {};
+}
+
+std::string ros2_dds_topic(std::string_view ns, std::string_view name) {
+  const std::string_view body = trim_slashes(ns);
+  std::string topic = "rt/";
+  if (!body.empty()) {
+    topic += body;
+    topic += '/';
+  }
+  topic += name;
+  return topic;
+}
+
+Ros2Sender::Ros2Sender(const Ros2SenderParams& params, LogFn log)
+    : params_(params), log_(std::move(log)), reopen_(params.retry_interval_s) {
+  gate_ = make_rate_gate(params.rate_hz);  // 0: every sample
+  diag_period_s_ = params.diagnostics_rate_hz > 0.0 ? 1.0 / params.diagnostics_rate_hz : 0.0;
+}
+
+Ros2Sender::~Ros2Sender() { shutdown(); }
+
+void Ros2Sender::shutdown() {
+  close();
+  stopped_ = true;
+}
+
+void Ros2Sender::close() {
+  if (participant_ > 0) dds_delete(participant_);  // deletes its writers and topics
+  participant_ = imu_writer_ = diag_writer_ = 0;
+}
+
+bool Ros2Sender::open() {
+  const dds_entity_t p =
+      dds_create_participant(static_cast<dds_domainid_t>(params_.domain_id), nullptr, nullptr);
+  if (p < 0) {
+    last_error_ = std::string("participant: ") + dds_strretcode(p);
+    return false;
+  }
+  dds_qos_t* data_qos = dds_create_qos();
+  dds_qset_reliability(data_qos, DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_history(data_qos, DDS_HISTORY_KEEP_LAST, kHistoryDepth);
+  dds_qset_durability(data_qos, DDS_DURABILITY_VOLATILE);
+  dds_qos_t* diag_qos = dds_create_qos();
+  dds_qset_reliability(diag_qos, DDS_RELIABILITY_RELIABLE, 0);  // never block the I/O thread
+  dds_qset_history(diag_qos, DDS_HISTORY_KEEP_LAST, kHistoryDepth);
+  dds_qset_durability(diag_qos, DDS_DURABILITY_VOLATILE);
+
+  const std::string imu_name = ros2_dds_topic(params_.ns, "imu/data");
+  const std::string diag_name = ros2_dds_topic(params_.ns, "diagnostics");
+  const dds_entity_t imu_topic =
+      dds_create_topic(p, &sensor_msgs_msg_dds__Imu__desc, imu_name.c_str(), nullptr, nullptr);
+  const dds_entity_t diag_topic = dds_create_topic(
+      p, &diagnostic_msgs_msg_dds__DiagnosticArray__desc, diag_name.c_str(), nullptr, nullptr);
+  dds_entity_t imu_w =
+      imu_topic < 0 ? imu_topic : dds_create_writer(p, imu_topic, data_qos, nullptr);
+  dds_entity_t diag_w =
+      diag_topic < 0 ? diag_topic : dds_create_writer(p, diag_topic, diag_qos, nullptr);
+  dds_delete_qos(data_qos);
+  dds_delete_qos(diag_qos);
+  if (imu_w < 0 || diag_w < 0) {
+    last_error_ = std::string("writer: ") + dds_strretcode(imu_w < 0 ? imu_w : diag_w);
+    dds_delete(p);
+    return false;
+  }
+  participant_ = p;
+  imu_writer_ = imu_w;
+  diag_writer_ = diag_w;
+  return true;
+}
+
+void Ros2Sender::on_poll(double now_s) {
+  if (stopped_) return;
+  if (participant_ <= 0 && reopen_.due(now_s)) {
+    if (open()) {
+      last_error_.clear();
+      if (reopen_.opened() && log_) log_("ros2: DDS participant up");
+    } else {
+      ++counters_.open_failures;
+      if (reopen_.failed() && log_)
+        log_("ros2: " + last_error_ + "; retrying every " +
+             std::to_string(params_.retry_interval_s) + " s");
+    }
+  }
+  if (diag_period_s_ > 0.0 && now_s >= next_diag_s_) {
+    next_diag_s_ = now_s + diag_period_s_;
+    send_diagnostics(now_s);
+  }
+}
+
+void Ros2Sender::count_write(int rc, std::uint64_t* sent) {
+  if (rc == DDS_RETCODE_OK) {
+    ++*sent;
+    return;
+  }
+  ++counters_.write_errors;
+  last_error_ = std::string("write: ") + dds_strretcode(rc);
+}
+
+void Ros2Sender::on_sample(const AttitudeSnapshot& snap) {
+  last_flags_ = snap.flags;
+  last_seq_ = snap.seq;
+  // A stale tick has no new sample: nothing on imu/data, diagnostics say why.
+  if (snap.flags & kFlagStale) return;
+  have_sample_ = true;
+  last_sample_t_s_ = snap.t_s;
+  if (!rate_gate_pass(&gate_, snap.seq, snap.t_s, snap.dt_s)) return;
+  if (imu_writer_ <= 0) {
+    ++counters_.dropped_down;
+    return;
+  }
+  if (snap.dt_s > 0.0 && snap.dt_s != cov_dt_s_) {
+    // White noise of density N read every dt has variance N^2 / dt; the residual gyro
+    // bias adds its own.
+    cov_dt_s_ = snap.dt_s;
+    const double gyro_rad_s = std::sqrt(std::pow(params_.gyro_noise_dps_rthz, 2) / snap.dt_s +
+                                        std::pow(params_.gyro_bias_dps, 2)) *
+                              kRadPerDeg;
+    const double accel_m_s2 =
+        params_.accel_noise_g_rthz / std::sqrt(snap.dt_s) * kStandardGravity_m_s2;
+    gyro_cov_ = ros2::diagonal_covariance({gyro_rad_s, gyro_rad_s, gyro_rad_s});
+    accel_cov_ = ros2::diagonal_covariance({accel_m_s2, accel_m_s2, accel_m_s2});
+  }
+  sensor_msgs_msg_dds__Imu_ m{};
+  set_stamp(&m.header.stamp, snap.wall_ns != 0 ? snap.wall_ns : wall_now_ns());
+  m.header.frame_id = const_cast<char*>(params_.frame_id.c_str());  // read-only in dds_write
+  const std::array<double, 4> q = ros2::orientation_enu_flu(snap.q_nb);
+  m.orientation = {q[0], q[1], q[2], q[3]};
+  const std::array<double, 9> oc = ros2::orientation_covariance_rad2(snap.std_deg);
+  const std::array<double, 3> w = ros2::frd_to_flu(snap.rate_dps);
+  const std::array<double, 3> f = ros2::frd_to_flu(snap.accel_g);
+  m.angular_velocity = {w[0] * kRadPerDeg, w[1] * kRadPerDeg, w[2] * kRadPerDeg};
+  m.linear_acceleration = {f[0] * kStandardGravity_m_s2, f[1] * kStandardGravity_m_s2,
+                           f[2] * kStandardGravity_m_s2};
+  for (std::size_t i = 0; i < 9; ++i) {
+    m.orientation_covariance[i] = oc[i];
+    m.angular_velocity_covariance[i] = gyro_cov_[i];
+    m.linear_acceleration_covariance[i] = accel_cov_[i];
+  }
+  count_write(dds_write(imu_writer_, &m), &counters_.imu_sent);
+}
+
+void Ros2Sender::send_diagnostics(double now_s) {
+  if (diag_writer_ <= 0) {
+    ++counters_.dropped_down;
+    return;
+  }
+  const bool silent = !have_sample_ || now_s - last_sample_t_s_ > params_.stale_after_s;
+  ros2::DiagLevel level = ros2::diag_level(last_flags_, have_sample_);
+  if (have_sample_ && silent) level = ros2::DiagLevel::error;
+  const std::string flags = flag_text(last_flags_);
+  const std::string age =
+      have_sample_ ? std::to_string(now_s - last_sample_t_s_) : std::string("none");
+  const std::string seq = std::to_string(last_seq_);
+  const std::string imu_sent = std::to_string(counters_.imu_sent);
+  const std::string errors = std::to_string(counters_.write_errors);
+  std::string message = level_message(level);
+  if (!flags.empty()) message += " (" + flags + ")";
+  diagnostic_msgs_msg_dds__KeyValue_ values[] = {
+      {const_cast<char*>("flags"), const_cast<char*>(flags.c_str())},
+      {const_cast<char*>("sample_age_s"), const_cast<char*>(age.c_str())},
+      {const_cast<char*>("seq"), const_cast<char*>(seq.c_str())},
+      {const_cast<char*>("imu_sent"), const_cast<char*>(imu_sent.c_str())},
+      {const_cast<char*>("write_errors"), const_cast<char*>(errors.c_str())},
+  };
+  diagnostic_msgs_msg_dds__DiagnosticStatus_ status{};
+  status.level = static_cast<std::uint8_t>(level);
+  status.name = const_cast<char*>("attituded: imu");
+  status.message = const_cast<char*>(message.c_str());
+  status.hardware_id = const_cast<char*>(params_.hardware_id.c_str());
+  status.values._buffer = values;
+  status.values._length = status.values._maximum = sizeof values / sizeof values[0];
+  diagnostic_msgs_msg_dds__DiagnosticArray_ a{};
+  set_stamp(&a.header.stamp, wall_now_ns());
+  a.header.frame_id = const_cast<char*>("");
+  a.status._buffer = &status;
+  a.status._length = a.status._maximum = 1;
+  count_write(dds_write(diag_writer_, &a), &counters_.diagnostics_sent);
+}
+
+nlohmann::json Ros2Sender::stats_json() const {
+  nlohmann::json j = counters_json<Ros2SenderCounters>(counters_, kRos2SenderCounterFields);
+  j["state"] = participant_ > 0 ? "up" : "down";
+  j["domain_id"] = params_.domain_id;
+  j["topic"] = ros2_dds_topic(params_.ns, "imu/data");
+  dds_publication_matched_status_t st{};
+  j["imu_subscribers"] =
+      imu_writer_ > 0 && dds_get_publication_matched_status(imu_writer_, &st) == DDS_RETCODE_OK
+          ? st.current_count
+          : 0;
+  j["last_error"] = last_error_;
+  return j;
+}
+
+}  // namespace att::io

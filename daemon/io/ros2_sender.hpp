@@ -1,0 +1,115 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// ROS 2 over DDS (Eclipse Cyclone DDS), without ROS: the topics and types rosidl and the
+// rmw layers put on the wire, so any ROS 2 node on the network (rmw_fastrtps or
+// rmw_cyclonedds) subscribes to them. Frames and units are ROS's (REP 103, REP 145,
+// ros2_frames.hpp).
+//
+//   rt/<ns>/imu/data     sensor_msgs/Imu, every sample (or rate_hz), gated on the samples'
+//                        own times; sensor-data QoS: best effort, keep last 5, volatile
+//   rt/<ns>/diagnostics  diagnostic_msgs/DiagnosticArray at diagnostics_rate_hz on the
+//                        I/O thread's clock (it keeps coming while the sensor is silent,
+//                        then saying so); reliable, keep last 5, volatile
+//
+// The DDS participant is made at the first poll on the I/O thread (Cyclone runs its own
+// threads for the network); writes never block (max_blocking_time 0: a full reliable
+// history is counted as dropped). Interfaces: Cyclone's configuration (CYCLONEDDS_URI).
+#include <array>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "counter_table.hpp"
+#include "output.hpp"
+#include "rate_gate.hpp"
+#include "reopen_timer.hpp"
+#include "snapshot.hpp"
+
+namespace att::io {
+
+// [ros2] in attituded.toml (read straight into it), but for the fields the daemon sets
+// from other sections (noted). The defaults here are the documented ones.
+struct Ros2SenderParams {
+  int domain_id = 0;  // DDS domain (ROS_DOMAIN_ID), 0..232
+  std::string ns;     // ROS namespace, "" or "robot1" / "fleet/robot1"
+  std::string frame_id = "imu_link";
+  double rate_hz = 0.0;              // imu/data, Hz; 0 = every sample (the loop rate)
+  double diagnostics_rate_hz = 1.0;  // Hz, 0 = off
+  double stale_after_s = 0.5;        // no sample for this long: diagnostics ERROR
+  double retry_interval_s = 1.0;     // s between participant attempts while down
+  // The error model's noise figures ([filter] uncertainty; set by the daemon): the
+  // per-sample covariances of the rates and the specific force.
+  double gyro_noise_dps_rthz = 0.005;   // deg/s/sqrt(Hz)
+  double gyro_bias_dps = 0.15;          // residual bias 1-sigma, deg/s
+  double accel_noise_g_rthz = 0.004;    // g/sqrt(Hz)
+  std::string hardware_id = "mpu6050";  // DiagnosticStatus.hardware_id: the [sensor] driver
+};
+
+// "" when `ns` is a valid ROS namespace (tokens of [A-Za-z0-9_] not starting with a
+// digit, separated by single '/', one leading and one trailing '/' allowed), else why not.
+std::string ros2_namespace_error(std::string_view ns);
+// The DDS topic of ROS topic `name` (relative, "imu/data") in namespace `ns`:
+// "rt/" + ns + "/" + name, the rmw layers' mangling.
+std::string ros2_dds_topic(std::string_view ns, std::string_view name);
+
+struct Ros2SenderCounters {
+  std::uint64_t imu_sent = 0;
+  std::uint64_t diagnostics_sent = 0;
+  std::uint64_t write_errors = 0;  // dds_write failed (full reliable history: timeout)
+  std::uint64_t dropped_down = 0;  // due while the participant could not be made
+  std::uint64_t open_failures = 0;
+};
+
+inline constexpr CounterField<Ros2SenderCounters> kRos2SenderCounterFields[] = {
+    {"imu_sent", &Ros2SenderCounters::imu_sent},
+    {"diagnostics_sent", &Ros2SenderCounters::diagnostics_sent},
+    {"write_errors", &Ros2SenderCounters::write_errors},
+    {"dropped_down", &Ros2SenderCounters::dropped_down},
+    {"open_failures", &Ros2SenderCounters::open_failures},
+};
+
+class Ros2Sender final : public Output {
+ public:
+  // Makes nothing until the first poll.
+  explicit Ros2Sender(const Ros2SenderParams& params, LogFn log = {});
+  ~Ros2Sender() override;
+  Ros2Sender(const Ros2Sender&) = delete;
+  Ros2Sender& operator=(const Ros2Sender&) = delete;
+
+  // Output: "ros2".
+  std::string_view name() const override { return "ros2"; }
+  // Makes or retries the participant; sends diagnostics when due (now_s: CLOCK_MONOTONIC).
+  void on_poll(double now_s) override;
+  void on_sample(const AttitudeSnapshot& snap) override;
+  double next_output_due_s() const override { return rate_gate_next_due_s(gate_); }
+  // STATS "ros2": state, domain, topics' matched readers, counters, last_error.
+  nlohmann::json stats_json() const override;
+  void shutdown() override;
+
+  const Ros2SenderCounters& counters() const { return counters_; }
+
+ private:
+  bool open();
+  void close();
+  void send_diagnostics(double now_s);
+  void count_write(int rc, std::uint64_t* sent);
+
+  Ros2SenderParams params_;
+  LogFn log_;
+  ReopenTimer reopen_;
+  bool stopped_ = false;
+  // Cyclone entities (dds_entity_t, 0 = none).
+  std::int32_t participant_ = 0, imu_writer_ = 0, diag_writer_ = 0;
+  RateGate gate_{};
+  double diag_period_s_ = 0.0, next_diag_s_ = 0.0;
+  std::array<double, 9> gyro_cov_{}, accel_cov_{};  // per sample, FLU, (rad/s)^2, (m/s^2)^2
+  double cov_dt_s_ = 0.0;                           // the dt they were computed for, s
+  bool have_sample_ = false;
+  double last_sample_t_s_ = 0.0;
+  std::uint32_t last_flags_ = 0;
+  std::uint64_t last_seq_ = 0;
+  std::string last_error_;
+  Ros2SenderCounters counters_;
+};
+
+}  // namespace att::io
