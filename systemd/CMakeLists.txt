@@ -12,3 +12,5 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/attituded.service ${CMAKE_CURRENT_BINA
         DESTINATION ${ATT_SYSTEMD_LIBDIR}/systemd/system)
 install(FILES attituded.sysusers DESTINATION ${ATT_SYSTEMD_LIBDIR}/sysusers.d RENAME attituded.conf)
 install(FILES attituded.tmpfiles DESTINATION ${ATT_SYSTEMD_LIBDIR}/tmpfiles.d RENAME attituded.conf)
+# The ROS 2 output's drop-in, for the administrator to copy (README "ROS 2").
+install(FILES ros2.conf DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples RENAME attituded-ros2.conf)

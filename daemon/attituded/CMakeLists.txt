@@ -10,7 +10,7 @@ target_include_directories(att_loop_params INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}
 
 add_library(att_daemon STATIC rt_loop.cpp output_registry.cpp daemon.cpp log.cpp)
 target_include_directories(att_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(att_daemon PUBLIC att_config att_drivers att_io PkgConfig::SYSTEMD
+target_link_libraries(att_daemon PUBLIC att_config att_drivers att_io att_ros2 PkgConfig::SYSTEMD
                       Threads::Threads PRIVATE att_warnings)
 
 add_executable(attituded main.cpp)

@@ -7,6 +7,7 @@
 #include "j1939_sender.hpp"
 #include "log.hpp"
 #include "mavlink_sender.hpp"
+#include "ros2_sender.hpp"
 #include "socket_server.hpp"
 
 namespace att {
@@ -54,11 +55,20 @@ std::unique_ptr<io::Output> make_j1939(const Config& cfg, const io::OutputEnv& e
   return std::make_unique<io::J1939Sender>(p, env.log);  // opens and claims at its first poll
 }
 
+std::unique_ptr<io::Output> make_ros2(const Config& cfg, const io::OutputEnv& env, std::string*) {
+  io::Ros2SenderParams p = cfg.ros2.params;
+  p.hardware_id = cfg.sensor.driver;
+  log::write(log::info, "ros2: domain %d, %s", p.domain_id,
+             io::ros2_dds_topic(p.ns, "imu/data").c_str());
+  return std::make_unique<io::Ros2Sender>(p, env.log);  // its participant at the first poll
+}
+
 constexpr OutputEntry kOutputs[] = {
     {"can", [](const Config& c) { return c.can.enabled; }, make_can},
     {"socket", [](const Config& c) { return c.socket.enabled; }, make_socket},
     {"mavlink", [](const Config& c) { return c.mavlink.enabled; }, make_mavlink},
     {"j1939", [](const Config& c) { return c.j1939.enabled; }, make_j1939},
+    {"ros2", [](const Config& c) { return c.ros2.enabled; }, make_ros2},
 };
 
 }  // namespace

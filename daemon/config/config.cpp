@@ -242,6 +242,21 @@ void read_mavlink(TomlSection s, OutputConfig<io::MavlinkSenderParams>* out) {
   s.finish();
 }
 
+void read_ros2(TomlSection s, OutputConfig<io::Ros2SenderParams>* out) {
+  s.get_bool("enabled", &out->enabled);
+  io::Ros2SenderParams* r = &out->params;
+  get_int_as(s, "domain_id", 0, 232, &r->domain_id);
+  if (s.get_string("namespace", &r->ns)) {
+    const std::string why = io::ros2_namespace_error(r->ns);
+    if (!why.empty()) s.error(s.node("namespace"), "namespace", why);
+  }
+  if (s.get_string("frame_id", &r->frame_id) && r->frame_id.empty())
+    s.error(s.node("frame_id"), "frame_id", "must not be empty");
+  s.get_double("rate_hz", 0, 1000, &r->rate_hz);
+  s.get_double("diagnostics_rate_hz", 0, 10, &r->diagnostics_rate_hz);
+  s.finish();
+}
+
 // [j1939.name]: the NAME's fields, each within its width (J1939-81).
 void read_j1939_name(TomlSection s, io::j1939::NameFields* n) {
   get_int_as(s, "identity_number", 0, (1 << 21) - 1, &n->identity_number);
@@ -294,6 +309,7 @@ std::optional<Config> parse_impl(std::string_view text, const std::string& sourc
   read_socket(top.sub("socket"), &cfg.socket);
   read_mavlink(top.sub("mavlink"), &cfg.mavlink);
   read_j1939(top.sub("j1939"), &cfg.j1939);
+  read_ros2(top.sub("ros2"), &cfg.ros2);
   top.finish();
   if (!errs.messages().empty()) {
     if (errors)

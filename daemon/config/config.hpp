@@ -17,6 +17,7 @@
 #include "drivers/registry.hpp"
 #include "j1939_sender.hpp"
 #include "mavlink_sender.hpp"
+#include "ros2_sender.hpp"
 #include "socket_server.hpp"
 
 namespace att {
@@ -70,6 +71,7 @@ struct Config {
   OutputConfig<io::SocketServerParams> socket;
   OutputConfig<io::MavlinkSenderParams> mavlink{false, {}};  // off unless asked for
   OutputConfig<io::J1939SenderParams> j1939{false, {}};      // off unless asked for
+  OutputConfig<io::Ros2SenderParams> ros2{false, {}};
   // Every key with the value it runs with (the file's or the default), in parse order:
   // what "config" prints, and what a reload compares.
   io::Settings settings;

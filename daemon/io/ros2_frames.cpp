@@ -2,12 +2,58 @@
 #include "ros2_frames.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 #include "attitude/flags.hpp"
 #include "drivers/sensor_flags.hpp"
 
-namespace att::io::ros2 {
+namespace att::io {
+namespace {
+
+bool token_char(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+}
+
+std::string_view trim_slashes(std::string_view ns) {
+  if (!ns.empty() && ns.front() == '/') ns.remove_prefix(1);
+  if (!ns.empty() && ns.back() == '/') ns.remove_suffix(1);
+  return ns;
+}
+
+}  // namespace
+
+std::string ros2_namespace_error(std::string_view ns) {
+  const std::string_view body = trim_slashes(ns);
+  if (body.empty()) return ns.size() <= 1 ? std::string() : "is only slashes";
+  std::size_t start = 0;
+  while (start <= body.size()) {
+    const std::size_t end = std::min(body.find('/', start), body.size());
+    const std::string_view token = body.substr(start, end - start);
+    if (token.empty()) return "has an empty name between slashes";
+    if (token.front() >= '0' && token.front() <= '9')
+      return "name '" + std::string(token) + "' starts with a digit";
+    for (char c : token)
+      if (!token_char(c))
+        return "name '" + std::string(token) + "' has '" + std::string(1, c) +
+               "' (ROS names are letters, digits and '_')";
+    start = end + 1;
+  }
+  return {};
+}
+
+std::string ros2_dds_topic(std::string_view ns, std::string_view name) {
+  const std::string_view body = trim_slashes(ns);
+  std::string topic = "rt/";
+  if (!body.empty()) {
+    topic += body;
+    topic += '/';
+  }
+  topic += name;
+  return topic;
+}
+
+namespace ros2 {
 namespace {
 
 constexpr double kRadPerDeg = M_PI / 180.0;
@@ -65,4 +111,5 @@ DiagLevel diag_level(std::uint32_t flags, bool have_sample) {
   return DiagLevel::ok;
 }
 
-}  // namespace att::io::ros2
+}  // namespace ros2
+}  // namespace att::io

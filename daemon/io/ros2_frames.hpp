@@ -1,14 +1,26 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// From attituded's frames to ROS's (REP 103, REP 145), pure functions for the ROS 2
-// output. Ours: world NED, body FRD, deg, g. ROS: world ENU, body FLU, rad, m/s^2.
+// ROS 2 conventions for the ROS 2 output, as pure functions: names (topics, namespaces)
+// and frames (REP 103, REP 145). Ours: world NED, body FRD, deg, g. ROS: world ENU, body FLU, rad,
+// m/s^2.
 //   world  NED -> ENU: (x, y, z) -> (y, x, -z)
 //   body   FRD -> FLU: (x, y, z) -> (x, -y, -z)
 // A diagonal covariance of a vector stays the same diagonal under these axis maps.
 #include <array>
 #include <cstdint>
+#include <string>
+#include <string_view>
 
-namespace att::io::ros2 {
+namespace att::io {
+
+// "" when `ns` is a valid ROS namespace (tokens of [A-Za-z0-9_] not starting with a
+// digit, separated by single '/', one leading and one trailing '/' allowed), else why not.
+std::string ros2_namespace_error(std::string_view ns);
+// The DDS topic of ROS topic `name` (relative, "imu/data") in namespace `ns`:
+// "rt/" + ns + "/" + name, the rmw layers' mangling.
+std::string ros2_dds_topic(std::string_view ns, std::string_view name);
+
+namespace ros2 {
 
 // Attitude body -> world: q_nb (w, x, y, z, FRD -> NED) to the ROS orientation
 // (x, y, z, w, FLU -> ENU), the same physical attitude.
@@ -44,4 +56,5 @@ enum class DiagLevel : std::uint8_t { ok = 0, warn = 1, error = 2, stale = 3 };
 // no tempcal and at rest are the normal states of a setup and stay OK.
 DiagLevel diag_level(std::uint32_t flags, bool have_sample);
 
-}  // namespace att::io::ros2
+}  // namespace ros2
+}  // namespace att::io

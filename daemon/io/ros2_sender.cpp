@@ -19,16 +19,6 @@ constexpr double kRadPerDeg = M_PI / 180.0;
 constexpr double kStandardGravity_m_s2 = 9.80665;  // g0, to turn g into m/s^2
 constexpr int kHistoryDepth = 5;                   // rclcpp's sensor-data and default depth
 
-bool token_char(char c) {
-  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
-}
-
-std::string_view trim_slashes(std::string_view ns) {
-  if (!ns.empty() && ns.front() == '/') ns.remove_prefix(1);
-  if (!ns.empty() && ns.back() == '/') ns.remove_suffix(1);
-  return ns;
-}
-
 std::int64_t wall_now_ns() {
   timespec ts{};
   clock_gettime(CLOCK_REALTIME, &ts);
@@ -61,36 +51,6 @@ const char* level_message(ros2::DiagLevel level) {
 }
 
 }  // namespace
-
-std::string ros2_namespace_error(std::string_view ns) {
-  const std::string_view body = trim_slashes(ns);
-  if (body.empty()) return ns.size() <= 1 ? std::string() : "is only slashes";
-  std::size_t start = 0;
-  while (start <= body.size()) {
-    const std::size_t end = std::min(body.find('/', start), body.size());
-    const std::string_view token = body.substr(start, end - start);
-    if (token.empty()) return "has an empty name between slashes";
-    if (token.front() >= '0' && token.front() <= '9')
-      return "name '" + std::string(token) + "' starts with a digit";
-    for (char c : token)
-      if (!token_char(c))
-        return "name '" + std::string(token) + "' has '" + std::string(1, c) +
-               "' (ROS names are letters, digits and '_')";
-    start = end + 1;
-  }
-  return {};
-}
-
-std::string ros2_dds_topic(std::string_view ns, std::string_view name) {
-  const std::string_view body = trim_slashes(ns);
-  std::string topic = "rt/";
-  if (!body.empty()) {
-    topic += body;
-    topic += '/';
-  }
-  topic += name;
-  return topic;
-}
 
 Ros2Sender::Ros2Sender(const Ros2SenderParams& params, LogFn log)
     : params_(params), log_(std::move(log)), reopen_(params.retry_interval_s) {
@@ -193,11 +153,11 @@ void Ros2Sender::on_sample(const AttitudeSnapshot& snap) {
     // White noise of density N read every dt has variance N^2 / dt; the residual gyro
     // bias adds its own.
     cov_dt_s_ = snap.dt_s;
-    const double gyro_rad_s = std::sqrt(std::pow(params_.gyro_noise_dps_rthz, 2) / snap.dt_s +
-                                        std::pow(params_.gyro_bias_dps, 2)) *
+    const double gyro_rad_s = std::sqrt(std::pow(params_.noise.gyro_noise_dps_rthz, 2) / snap.dt_s +
+                                        std::pow(params_.noise.gyro_bias_dps, 2)) *
                               kRadPerDeg;
     const double accel_m_s2 =
-        params_.accel_noise_g_rthz / std::sqrt(snap.dt_s) * kStandardGravity_m_s2;
+        params_.noise.accel_noise_g_rthz / std::sqrt(snap.dt_s) * kStandardGravity_m_s2;
     gyro_cov_ = ros2::diagonal_covariance({gyro_rad_s, gyro_rad_s, gyro_rad_s});
     accel_cov_ = ros2::diagonal_covariance({accel_m_s2, accel_m_s2, accel_m_s2});
   }

@@ -19,10 +19,12 @@
 #include <string>
 #include <string_view>
 
+#include "attitude/uncertainty.hpp"
 #include "counter_table.hpp"
 #include "output.hpp"
 #include "rate_gate.hpp"
 #include "reopen_timer.hpp"
+#include "ros2_frames.hpp"
 #include "snapshot.hpp"
 
 namespace att::io {
@@ -37,20 +39,12 @@ struct Ros2SenderParams {
   double diagnostics_rate_hz = 1.0;  // Hz, 0 = off
   double stale_after_s = 0.5;        // no sample for this long: diagnostics ERROR
   double retry_interval_s = 1.0;     // s between participant attempts while down
-  // The error model's noise figures ([filter] uncertainty; set by the daemon): the
-  // per-sample covariances of the rates and the specific force.
-  double gyro_noise_dps_rthz = 0.005;   // deg/s/sqrt(Hz)
-  double gyro_bias_dps = 0.15;          // residual bias 1-sigma, deg/s
-  double accel_noise_g_rthz = 0.004;    // g/sqrt(Hz)
-  std::string hardware_id = "mpu6050";  // DiagnosticStatus.hardware_id: the [sensor] driver
+  // The error model's noise figures (its defaults; not a [ros2] key): the per-sample
+  // covariances of the rates and the specific force.
+  UncertaintyParams noise;
+  std::string hardware_id = "mpu6050";  // DiagnosticStatus.hardware_id: [sensor] driver, set by
+                                        //   the daemon
 };
-
-// "" when `ns` is a valid ROS namespace (tokens of [A-Za-z0-9_] not starting with a
-// digit, separated by single '/', one leading and one trailing '/' allowed), else why not.
-std::string ros2_namespace_error(std::string_view ns);
-// The DDS topic of ROS topic `name` (relative, "imu/data") in namespace `ns`:
-// "rt/" + ns + "/" + name, the rmw layers' mangling.
-std::string ros2_dds_topic(std::string_view ns, std::string_view name);
 
 struct Ros2SenderCounters {
   std::uint64_t imu_sent = 0;

@@ -736,6 +736,41 @@ The 64-bit NAME of J1939-81, field by field; the numerically lower NAME has prio
 *arbitrary_address_capable* = true
 	Bit 63: may move to 128..247 when it loses its address.
 
+## [ros2]
+
+ROS 2 messages over DDS (Eclipse Cyclone DDS), in the topics and types rosidl and the
+rmw layers use, so ROS 2 nodes on the network subscribe with either RMW (Fast DDS or
+Cyclone DDS): *imu/data* (sensor\_msgs/Imu; ENU world, FLU body, rad, m/s², with
+gravity, per REP 103 and REP 145; best effort, keep last 5) and *diagnostics*
+(diagnostic\_msgs/DiagnosticArray; reliable). Interfaces: Cyclone's configuration,
+*CYCLONEDDS\_URI* (README, "ROS 2").
+
+*enabled* = false
+	Publish. Under systemd the unit allows no IP traffic until the drop-in
+	_/usr/share/doc/attituded/examples/attituded-ros2.conf_ is installed
+	(README, "ROS 2").
+
+*domain_id* = 0
+	DDS domain, the ROS 2 machines' ROS\_DOMAIN\_ID; 0..232.
+
+*namespace* = ""
+	ROS namespace of the topics: "" gives /imu/data (DDS topic rt/imu/data),
+	"rover1" /rover1/imu/data. Names of letters, digits and '\_', not starting with a
+	digit, separated by '/'.
+
+*frame_id* = "imu_link"
+	header.frame\_id of imu/data: the frame of the sensor, whose static transform to
+	base\_link the user publishes.
+
+*rate_hz* = 0.0
+	imu/data messages per second, on the samples' own times; 0: every sample
+	(loop.rate\_hz).
+
+*diagnostics_rate_hz* = 1.0
+	DiagnosticArray messages per second; 0: off. Level ERROR while the sensor fails or
+	is silent, WARN while the estimate is degraded (accel rejected, saturated, samples
+	lost, magnetometer failing), STALE before the first estimate, else OK.
+
 # EXAMPLE
 
 A board with the chip upside down under the PCB (chip Z down), frames on can0 and a

@@ -354,6 +354,12 @@ const KeyCheck kDefaultChecks[] = {
     ATT_SAME("j1939.name.vehicle_system_instance", j1939.params.name.vehicle_system_instance),
     ATT_SAME("j1939.name.industry_group", j1939.params.name.industry_group),
     ATT_SAME("j1939.name.arbitrary_address_capable", j1939.params.name.arbitrary_address_capable),
+    ATT_SAME("ros2.enabled", ros2.enabled),
+    ATT_SAME("ros2.domain_id", ros2.params.domain_id),
+    ATT_SAME("ros2.namespace", ros2.params.ns),
+    ATT_SAME("ros2.frame_id", ros2.params.frame_id),
+    ATT_SAME("ros2.rate_hz", ros2.params.rate_hz),
+    ATT_SAME("ros2.diagnostics_rate_hz", ros2.params.diagnostics_rate_hz),
 };
 #undef ATT_SAME
 #undef ATT_SAME_IN
@@ -375,6 +381,18 @@ TEST(Config, EveryKeyHasADefaultCheck) {
   for (const auto& key : config_keys())
     EXPECT_TRUE(checked.count(key)) << key << " has no default check";
   EXPECT_EQ(checked.size(), config_keys().size()) << "a check names a key the parser does not know";
+}
+
+TEST(Config, Ros2NamespaceAndFrameAreCheckedAsRosNames) {
+  std::vector<ConfigError> errs;
+  EXPECT_FALSE(parse_config("[ros2]\nnamespace = \"rover-1\"\nframe_id = \"\"\ndomain_id = 233\n",
+                            "t.toml", &errs));
+  ASSERT_EQ(errs.size(), 3u);
+  EXPECT_NE(errs[0].message.find("ros2.domain_id"), std::string::npos) << errs[0].message;
+  EXPECT_NE(errs[1].message.find("ros2.namespace"), std::string::npos) << errs[1].message;
+  EXPECT_NE(errs[1].message.find("'-'"), std::string::npos) << errs[1].message;
+  EXPECT_NE(errs[2].message.find("ros2.frame_id"), std::string::npos) << errs[2].message;
+  EXPECT_TRUE(parse_config("[ros2]\nnamespace = \"/fleet/rover_1\"\n", "t.toml", &errs));
 }
 
 TEST(Config, J1939AddressAndNameFieldsAreCheckedAgainstTheirWidths) {

@@ -10,11 +10,10 @@ import math
 import os
 import socket
 import subprocess
-import sys
 import time
 import unittest
 
-from attituded_harness import Daemon
+from attituded_harness import Daemon, StopsDaemon
 
 LISTEN_JS = os.environ["LISTEN_JS"]
 G0 = 9.80665
@@ -73,15 +72,7 @@ def quat_from_euler_deg(roll, pitch, yaw):
             cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy]
 
 
-class MavlinkOutput(unittest.TestCase):
-    daemon = None
-
-    def tearDown(self):
-        if self.daemon:
-            rc = self.daemon.stop()
-            if rc != 0:
-                sys.stderr.write(self.daemon.log_text())
-            self.assertEqual(rc, 0)
+class MavlinkOutput(StopsDaemon, unittest.TestCase):
 
     def test_messages_decode_with_the_scenario_attitude_signs_and_rates(self):
         port = free_udp_port()

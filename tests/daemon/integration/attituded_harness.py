@@ -10,6 +10,7 @@ import os
 import signal
 import socket
 import subprocess
+import sys
 import tempfile
 import time
 
@@ -257,3 +258,17 @@ class Daemon:
 
     def fd_count(self):
         return len(os.listdir("/proc/%d/fd" % self.proc.pid))
+
+
+class StopsDaemon:
+    """unittest.TestCase mixin: a test sets self.daemon; tearDown stops it, prints its log
+    when it exited non-zero and fails the test then."""
+
+    daemon = None
+
+    def tearDown(self):
+        if self.daemon:
+            rc = self.daemon.stop()
+            if rc != 0:
+                sys.stderr.write(self.daemon.log_text())
+            self.assertEqual(rc, 0)

@@ -1,0 +1,211 @@
+# SPDX-License-Identifier: MIT
+"""The real attituded on its simulator publishing ROS 2 messages over Cyclone DDS,
+received by an independent implementation: eProsima Fast DDS with types fastddsgen
+generated from the test's own IDL (fastdds_listen.cpp). Run inside netns.sh.
+
+Expectations come from the scenario's physics, REP 103 / REP 145 and the documented
+error model, never from our encoder. Environment: ATTITUDED, FASTDDS_LISTEN.
+"""
+import datetime
+import json
+import math
+import os
+import subprocess
+import threading
+import time
+import unittest
+
+from attituded_harness import Daemon, StopsDaemon
+
+LISTEN = os.environ["FASTDDS_LISTEN"]
+G0 = 9.80665
+ROLL, PITCH = 25.0, -12.0  # deg, NED/FRD (the issue's preset attitude)
+CHIP_DT_S = 1e-3  # the simulated MPU-6050's output data rate, 1 kHz: the filter's step
+# Tilt at rest (see tests/mavlink/test_mavlink_daemon.py): the mean over the window is
+# within 0.1 deg of the scenario's; a sign or an axis swap is off by 20 deg or more.
+ANGLE_TOL_DEG = 0.1
+# Specific force: one sample's accel noise is at most 0.0004 g * sqrt(500 Hz) = 0.088
+# m/s^2 (1 sigma); the mean of >= 150 messages has 5 sigma = 0.036 m/s^2.
+ACCEL_TOL = 0.05
+# Yaw is unreferenced and starts at 0 (north); without seed bias it drifts only by the
+# gyro's angle random walk, 0.005 deg/sqrt(s) * sqrt(8 s) = 0.014 deg. A wrong world map
+# (ENU taken as NED, or east for north) puts forward 90 deg or more away.
+HEADING_TOL_DEG = 0.5
+
+
+class Listener:
+    """fastdds_listen DOMAIN SECONDS [NS]; messages() parses its JSON lines. A thread
+    drains its stdout as it comes, so a full pipe never holds back its DDS threads."""
+
+    def __init__(self, seconds, domain=0, ns=""):
+        self.proc = subprocess.Popen([LISTEN, str(domain), str(seconds), ns],
+                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        line = self.proc.stdout.readline().strip()
+        if line != "listening":
+            self.proc.kill()
+            raise RuntimeError("listener did not start: " + line + self.proc.stderr.read())
+        self.lines = []
+        self.reader = threading.Thread(target=lambda: self.lines.extend(self.proc.stdout))
+        self.reader.start()
+
+    def messages(self, timeout=30):
+        self.proc.wait(timeout=timeout)
+        self.reader.join()
+        if self.proc.returncode != 0:
+            raise RuntimeError("listener failed: " + self.proc.stderr.read())
+        return [json.loads(line) for line in self.lines if line.startswith("{")]
+
+
+def ros2_section(**keys):
+    body = "\n".join(f"{k} = {json.dumps(v)}" for k, v in keys.items())
+    return f"\n[ros2]\nenabled = true\n{body}\n"
+
+
+def stamp_s(m):
+    return m["sec"] + m["nanosec"] * 1e-9
+
+
+def rotation_rows(q):
+    """R (body -> world) of a quaternion x, y, z, w, row by row."""
+    x, y, z, w = q
+    return [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
+
+
+def mean(vectors):
+    n = len(vectors)
+    return [sum(v[i] for v in vectors) / n for i in range(len(vectors[0]))]
+
+
+def angle_deg(a, b):
+    dot = sum(x * y for x, y in zip(a, b))
+    na = math.sqrt(sum(x * x for x in a))
+    nb = math.sqrt(sum(x * x for x in b))
+    return math.degrees(math.acos(max(-1.0, min(1.0, dot / (na * nb)))))
+
+
+class Ros2Output(StopsDaemon, unittest.TestCase):
+
+    def test_imu_data_reaches_fast_dds_in_ros_frames_and_units(self):
+        skip_s, window_s, rate_hz = 3.0, 4.0, 50
+        listener = Listener(skip_s + window_s + 1.0)
+        self.daemon = Daemon(
+            sim=f'scenario = "rest"\nseed_bias = false\nroll_deg = {ROLL}\npitch_deg = {PITCH}',
+            socket_extra=ros2_section(frame_id="imu_test", rate_hz=rate_hz))
+        time.sleep(skip_s + window_s - 0.5)
+        stats = self.daemon.stats()["ros2"]
+        c = self.daemon.client()
+        att = c.request({"cmd": "get"}, "ATTITUDE")
+        c.close()
+        imu = [m for m in self.listener_imu(listener)]
+        self.assertGreater(len(imu), 100, f"{len(imu)} imu/data messages")
+        t0 = stamp_s(imu[0])
+        window = [m for m in imu if stamp_s(m) >= t0 + skip_s]
+        self.assertGreater(len(window), 150)
+
+        self.assertEqual({m["frame_id"] for m in imu}, {"imu_test"})
+
+        # Orientation: world up (ENU z) seen in the FLU body is the third row of R; at
+        # roll r, pitch p (NED/FRD) it is (sin p, sin r cos p, cos r cos p).
+        r, p = math.radians(ROLL), math.radians(PITCH)
+        up_want = [math.sin(p), math.sin(r) * math.cos(p), math.cos(r) * math.cos(p)]
+        up = mean([rotation_rows(m["q"])[2] for m in window])
+        self.assertLess(angle_deg(up, up_want), ANGLE_TOL_DEG, f"body up {up}, want {up_want}")
+        # Heading: FLU forward (R's first column) points north, ENU +y, pitched by p.
+        fwd = mean([[row[0] for row in rotation_rows(m["q"])] for m in window])
+        self.assertLess(angle_deg(fwd, [0.0, math.cos(p), math.sin(p)]), HEADING_TOL_DEG,
+                        f"body forward {fwd}")
+        for m in window:
+            self.assertAlmostEqual(sum(c * c for c in m["q"]), 1.0, delta=1e-9)
+
+        # REP 145: linear_acceleration includes gravity, +g0 along the body's up.
+        a = mean([m["a"] for m in window])
+        for i in range(3):
+            self.assertAlmostEqual(a[i], G0 * up_want[i], delta=ACCEL_TOL, msg=f"accel[{i}] {a}")
+        # At rest the bias-corrected rates are noise about 0 (rad/s).
+        w = mean([m["w"] for m in window])
+        for i in range(3):
+            self.assertLess(abs(w[i]), math.radians(0.05), f"rate[{i}] {w}")
+
+        for m in window:
+            for key in ("q_cov", "w_cov", "a_cov"):
+                cov = m[key]
+                for i in range(3):
+                    self.assertGreater(cov[4 * i], 0.0, f"{key} diagonal {cov}")
+                    for j in range(3):
+                        self.assertEqual(cov[3 * i + j], cov[3 * j + i], f"{key} {cov}")
+        # The error model's rates (documented defaults, per filter step dt = 1 ms, the
+        # sample clock's estimate of the chip's period: within 0.1 %):
+        # (0.005 deg/s/sqrt(Hz))^2 / dt + (0.15 deg/s)^2, and (0.004 g/sqrt(Hz) * g0)^2 / dt.
+        w_var = (0.005 ** 2 / CHIP_DT_S + 0.15 ** 2) * math.radians(1) ** 2
+        a_var = (0.004 * G0) ** 2 / CHIP_DT_S
+        last = window[-1]
+        self.assertAlmostEqual(last["w_cov"][0] / w_var, 1.0, delta=1e-3)
+        self.assertAlmostEqual(last["a_cov"][8] / a_var, 1.0, delta=1e-3)
+        # Orientation covariance in rad^2: the squares of the roll / pitch / yaw sigma the
+        # socket reported in deg for the sample nearest (within one 50 Hz period; the
+        # sigma changes by well under 1 % in 20 ms, its start transient decaying over
+        # seconds).
+        att_s = datetime.datetime.fromisoformat(att["time"].replace("Z", "+00:00")).timestamp()
+        near = min(imu, key=lambda m: abs(stamp_s(m) - att_s))
+        self.assertLess(abs(stamp_s(near) - att_s), 1.0 / rate_hz + 1e-3)
+        for i in range(3):
+            self.assertAlmostEqual(math.degrees(math.sqrt(near["q_cov"][4 * i])) / att["std"][i],
+                                   1.0, delta=0.01, msg=f"q_cov {near['q_cov']} std {att['std']}")
+        # Yaw is unreferenced (no magnetometer): its variance grows.
+        self.assertGreater(window[-1]["q_cov"][8], window[0]["q_cov"][8])
+
+        # Stamps: the samples' UTC time, before their arrival, by less than the I/O
+        # side's delivery (drain timer plus DDS, well under 0.5 s even under a sanitizer).
+        for m in imu:
+            lag_s = m["recv_ns"] * 1e-9 - stamp_s(m)
+            self.assertGreater(lag_s, -1e-3, "stamped after it arrived")
+            self.assertLess(lag_s, 0.5, f"stamp {stamp_s(m) - t0:.3f} s in: {lag_s:.3f} s")
+        # Rate: the gate passes every fourth 200 Hz sample on the samples' own times.
+        span_s = stamp_s(window[-1]) - stamp_s(window[0])
+        self.assertAlmostEqual((len(window) - 1) / span_s, rate_hz, delta=0.02 * rate_hz + 1 / span_s,
+                               msg=f"{len(window)} messages over {span_s:.3f} s")
+
+        self.assertEqual(stats["state"], "up")
+        self.assertEqual(stats["imu_subscribers"], 1)
+        self.assertEqual(stats["write_errors"], 0)
+        # Once matched (what the writer sent before discovery is not this reader's),
+        # best effort on loopback loses next to nothing: the periods missing between
+        # consecutive stamps, 2 % allowed.
+        stamps = [stamp_s(m) for m in imu]
+        missing = sum(round((b - a) * rate_hz) - 1 for a, b in zip(stamps, stamps[1:]))
+        self.assertLessEqual(missing, 0.02 * len(imu), f"{missing} lost of {len(imu)}")
+        self.assertGreater(stats["imu_sent"], 0)
+
+    def listener_imu(self, listener):
+        return [m for m in listener.messages() if m["topic"] == "imu"]
+
+    def test_diagnostics_say_error_during_an_outage_then_ok(self):
+        listener = Listener(7.0)
+        self.daemon = Daemon(sim='scenario = "rest"\n[sensor.sim.faults]\nabsent = [2.0, 4.0]',
+                             socket_extra=ros2_section(diagnostics_rate_hz=4))
+        msgs = listener.messages()
+        diags = [m for m in msgs if m["topic"] == "diagnostics"]
+        self.assertGreater(len(diags), 15, "diagnostics at 4 Hz for ~6 s")
+        levels = [m["status"][0]["level"] for m in diags]
+        self.assertIn(2, levels, f"no ERROR during the 2 s outage: {levels}")
+        first_error = levels.index(2)
+        last_error = len(levels) - 1 - levels[::-1].index(2)
+        self.assertIn(0, levels[:first_error], f"no OK before the outage: {levels}")
+        self.assertIn(0, levels[last_error:], f"no OK after the outage: {levels}")
+        for m in diags:
+            s = m["status"][0]
+            self.assertEqual(s["name"], "attituded: imu")
+            self.assertIn("flags", s["values"])
+            self.assertEqual(s["hardware_id"], "sim")  # [sensor] driver
+        errors = [m["status"][0] for m in diags if m["status"][0]["level"] == 2]
+        self.assertTrue(any("sensor_fault" in s["values"]["flags"] for s in errors), errors)
+        # imu/data stops while the chip is absent (stale ticks carry no sample).
+        stamps = [stamp_s(m) for m in msgs if m["topic"] == "imu"]
+        gaps = [b - a for a, b in zip(stamps, stamps[1:])]
+        self.assertGreater(max(gaps), 1.0, "imu/data kept coming through the outage")
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
