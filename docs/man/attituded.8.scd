@@ -42,6 +42,17 @@ pitch is nose up, yaw is positive clockwise seen from above, in (-180°, 180°].
 *-h*, *--help*
 	Print a short help and exit.
 
+# ROS 2
+
+With *[ros2]* enabled it publishes ROS 2 messages over DDS (Eclipse Cyclone DDS):
+*imu/data* (sensor\_msgs/Imu in ROS's ENU/FLU frames) and *diagnostics*
+(diagnostic\_msgs/DiagnosticArray, ERROR while the sensor fails or is silent), for any
+ROS 2 node on the network with the same domain id. Cyclone reads its configuration,
+the interfaces to use among them, from *CYCLONEDDS\_URI*. Under systemd the unit
+allows no IP traffic until the drop-in
+_/usr/share/doc/attituded/examples/attituded-ros2.conf_ is installed in
+_/etc/systemd/system/attituded.service.d/_ (see *attituded.toml*(5)).
+
 # SIGNALS
 
 *SIGTERM*, *SIGINT*
@@ -130,6 +141,9 @@ _/run/attituded/attituded.sock_
 
 _/usr/share/attituded/attituded.dbc_
 	The CAN frames (ATTITUDE, RATES, ACCEL_TEMP, QUATERNION at *can.base_id* + 0, 1, 2, 3).
+
+_/usr/share/doc/attituded/examples/attituded-ros2.conf_
+	The systemd drop-in that lets DDS through the sandbox, for *[ros2]*.
 
 _/var/lib/attituded/_
 	State directory (tempcal files written by calibration can live here).
