@@ -91,13 +91,14 @@ path = "{sock}"
 class Daemon:
     """attituded on its simulator, own config and socket in a temp dir."""
 
-    def __init__(self, binary, rate_hz=200, priority=50, process_priority=0, fifo=True):
+    def __init__(self, binary, rate_hz=200, priority=50, process_priority=0, fifo=True,
+                 extra=""):
         self.dir = tempfile.mkdtemp(prefix="attituded-bench-")
         self.sock = os.path.join(self.dir, "attituded.sock")
         self.config = os.path.join(self.dir, "attituded.toml")
         with open(self.config, "w") as f:
             f.write(DAEMON_CONFIG.format(rate_hz=rate_hz, priority=priority, sock=self.sock,
-                                         fifo="true" if fifo else "false"))
+                                         fifo="true" if fifo else "false") + extra)
         self.log_path = os.path.join(self.dir, "attituded.log")
         self.log = open(self.log_path, "w")
         # process_priority > 0: the whole process (so the I/O thread) starts SCHED_FIFO at
