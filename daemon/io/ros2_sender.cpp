@@ -53,10 +53,11 @@ const char* level_message(ros2::DiagLevel level) {
 }  // namespace
 
 Ros2Sender::Ros2Sender(const Ros2SenderParams& params, LogFn log)
-    : params_(params), log_(std::move(log)), reopen_(params.retry_interval_s) {
-  gate_ = make_rate_gate(params.rate_hz);  // 0: every sample
-  diag_period_s_ = params.diagnostics_rate_hz > 0.0 ? 1.0 / params.diagnostics_rate_hz : 0.0;
-}
+    : params_(params),
+      log_(std::move(log)),
+      reopen_(params.retry_interval_s),
+      gate_(make_rate_gate(params.rate_hz)),  // 0: every sample
+      diag_period_s_(params.diagnostics_rate_hz > 0.0 ? 1.0 / params.diagnostics_rate_hz : 0.0) {}
 
 Ros2Sender::~Ros2Sender() { shutdown(); }
 

@@ -19,14 +19,19 @@ bash tools/deps.sh build
 bash tools/ci/ensure-packages.sh clang-14 clang-tidy-14 clang-tools-14 clang-format-14 cppcheck
 
 CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DATT_BUILD_TESTS=OFF -DATT_BUILD_BENCH=OFF >/dev/null
+# The ROS 2 output includes the C types Cyclone's idlc generates: made first. Generated
+# files (under the build tree) are not analysed.
+cmake --build "$build" --target att_ros2_idl_generate >/dev/null
 status=0
 
 # clang-tidy: every translation unit of daemon/, drivers/, tools/ in the database.
 files=$(python3 -c '
 import json, sys
+root = __import__("os").path.abspath(sys.argv[1]) + "/"
 for e in json.load(open(sys.argv[1] + "/compile_commands.json")):
     f = e["file"]
-    if any("/%s/" % d in f for d in ("daemon", "drivers", "tools")): print(f)' "$build" | sort -u)
+    if any("/%s/" % d in f for d in ("daemon", "drivers", "tools")) and not f.startswith(root):
+        print(f)' "$build" | sort -u)
 echo "static-analysis.sh: clang-tidy on $(wc -w <<<"$files") files"
 if ! run-clang-tidy-14 -p "$build" -j "${TIDY_JOBS:-2}" -quiet $files >"$build/clang-tidy.log" 2>&1; then
   grep -E "(warning|error):" "$build/clang-tidy.log" | sort -u | head -100 >&2
@@ -40,8 +45,10 @@ fi
 # -isystem paths (Eigen, toml++, nlohmann) are not analysed.
 python3 -c '
 import json, sys
+root = __import__("os").path.abspath(sys.argv[1]) + "/"
 db = [e for e in json.load(open(sys.argv[1] + "/compile_commands.json"))
-      if any("/%s/" % d in e["file"] for d in ("daemon", "drivers", "tools"))]
+      if any("/%s/" % d in e["file"] for d in ("daemon", "drivers", "tools"))
+      and not e["file"].startswith(root)]
 json.dump(db, open(sys.argv[1] + "/compile_commands.own.json", "w"))' "$build"
 if ! cppcheck --project="$build/compile_commands.own.json" --std=c++20 -j 2 --quiet \
        --enable=warning,performance,portability --inline-suppr --error-exitcode=1 \
