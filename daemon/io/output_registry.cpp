@@ -6,6 +6,7 @@
 #include "can_sender.hpp"
 #include "j1939_sender.hpp"
 #include "mavlink_sender.hpp"
+#include "ros2_sender.hpp"
 #include "socket_server.hpp"
 
 namespace att::io {
@@ -17,6 +18,7 @@ constexpr OutputEntry kOutputs[] = {
     kSocketOutput,
     kMavlinkOutput,
     kJ1939Output,
+    kRos2Output,
 };
 
 }  // namespace

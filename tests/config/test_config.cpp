@@ -430,3 +430,15 @@ TEST(ConfigSettings, EveryKeyWithItsRunningValueAndTheChangesAReloadCannotApply)
   EXPECT_FALSE(reload_applies("sensor.rotation"));
   EXPECT_FALSE(reload_applies("loop.rate_hz"));
 }
+
+TEST(Config, Ros2NamespaceAndFrameAreCheckedAsRosNames) {
+  std::vector<ConfigError> errs;
+  EXPECT_FALSE(parse_config("[ros2]\nnamespace = \"rover-1\"\nframe_id = \"\"\ndomain_id = 233\n",
+                            "t.toml", &errs));
+  ASSERT_EQ(errs.size(), 3u);
+  EXPECT_NE(errs[0].message.find("ros2.domain_id"), std::string::npos) << errs[0].message;
+  EXPECT_NE(errs[1].message.find("ros2.namespace"), std::string::npos) << errs[1].message;
+  EXPECT_NE(errs[1].message.find("'-'"), std::string::npos) << errs[1].message;
+  EXPECT_NE(errs[2].message.find("ros2.frame_id"), std::string::npos) << errs[2].message;
+  EXPECT_TRUE(parse_config("[ros2]\nnamespace = \"/fleet/rover_1\"\n", "t.toml", &errs));
+}
