@@ -101,8 +101,8 @@ std::string RawCsvReader::implausible(const ImuSample& s, const std::optional<Ma
     }
   if (s.temp_c < kMinPlausibleTemp_c || s.temp_c > kMaxPlausibleTemp_c) {
     std::snprintf(buf, sizeof buf,
-                  "temp_c %.6g is outside %.0f .. %.0f degC (the chip's range, -40 .. 85, with a "
-                  "margin)",
+                  "temp_c %.6g is outside %.0f .. %.0f degC (the chip's storage range, -40 .. 125, "
+                  "with a margin)",
                   s.temp_c, kMinPlausibleTemp_c, kMaxPlausibleTemp_c);
     return buf;
   }

@@ -57,11 +57,12 @@ std::string parse_raw_csv_row(std::string_view row, bool mag_columns, ImuSample*
 inline constexpr double kMaxPlausibleGyro_dps = 4000.0;
 // Twice the MPU-6050's largest accel full scale (+-16 g), per axis.
 inline constexpr double kMaxPlausibleAccel_g = 32.0;
-// The chip's temperature sensor and operating range is -40 .. 85 degC (PS-MPU-6000A-00
-// 6.1, 6.4); 10 degC below for the sensor's offset, 15 above for the die's self-heating
-// over the ambient too. Outside that, no chip reading and no plausible recording.
+// The chip's operating range is -40 .. 85 degC and its storage range -40 .. 125 degC
+// (PS-MPU-6000A-00 6.1, 6.4, 7.1): a calibration sweep may go past 85 (the seed's went to
+// 100), none past 125; 10 degC below -40 for the sensor's offset. Outside that, no chip
+// reading and no plausible recording.
 inline constexpr double kMinPlausibleTemp_c = -50.0;
-inline constexpr double kMaxPlausibleTemp_c = 100.0;
+inline constexpr double kMaxPlausibleTemp_c = 125.0;
 // Twice the field range of the HMC5883L and QMC5883L (+-8 G = 800 µT), per axis.
 inline constexpr double kMaxPlausibleMag_uT = 1600.0;
 inline constexpr const char* kRawCsvHeader = "t_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps,temp_c";

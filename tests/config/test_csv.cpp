@@ -58,7 +58,7 @@ TEST(Csv, BadInputNamesFileAndLine) {
       // with 10 below and 15 above.
       {kHeader + "0,0,1e12,1,0,0,0,25\n", "in.csv:2: ay_g 1e+12 is beyond +-32 g"},
       {kHeader + "0,0,0,-32.5,0,0,0,25\n", "in.csv:2: az_g -32.5 is beyond +-32 g"},
-      {kHeader + "0,0,0,1,0,0,0,-300\n", "in.csv:2: temp_c -300 is outside -50 .. 100 degC"},
+      {kHeader + "0,0,0,1,0,0,0,-300\n", "in.csv:2: temp_c -300 is outside -50 .. 125 degC"},
       {kHeader + "0,0,0,1,0,0,0,-50.5\n", "in.csv:2: temp_c -50.5 is outside"},
       {kHeader + "0,0,0,1,0,0,0,100.5\n", "in.csv:2: temp_c 100.5 is outside"},
   };
