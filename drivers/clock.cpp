@@ -13,11 +13,13 @@ std::int64_t monotonic_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
-double MonotonicClock::now_s() {
+double monotonic_s() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
+
+double MonotonicClock::now_s() { return monotonic_s(); }
 
 void MonotonicClock::sleep_s(double duration_s) {
   if (!(duration_s > 0.0)) return;

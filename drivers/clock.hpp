@@ -8,6 +8,8 @@ namespace att {
 
 // CLOCK_MONOTONIC in integer ns (schedules kept in ns never drift).
 std::int64_t monotonic_ns();
+// CLOCK_MONOTONIC, s: the time of the samples' stamps (MonotonicClock) and of the I/O side.
+double monotonic_s();
 
 class Clock {
  public:

@@ -20,6 +20,7 @@
 #include <optional>
 
 #include "config_path.hpp"
+#include "drivers/clock.hpp"
 #include "drivers/mag_registry.hpp"
 #include "json_encode.hpp"
 #include "log.hpp"
@@ -32,12 +33,6 @@ namespace att {
 namespace {
 
 using nlohmann::json;
-
-double mono_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 // Oldest first.
 json overrun_log_json(const OverrunLog& log) {
@@ -598,7 +593,7 @@ bool Daemon::setup(std::string* error) {
   for (const auto& out : outputs)
     stats.push_back({std::string(out->name()), [o = out.get()] { return o->stats_json(); }});
   for (const auto& out : outputs) out->serve_stats(stats);
-  const double now_s = mono_s();
+  const double now_s = monotonic_s();
   for (const auto& out : outputs) out->on_poll(now_s);  // CAN: the first open attempt
 
   // The I/O thread drains the hand-off ring on a one-shot timer that io_loop() re-arms
@@ -607,7 +602,7 @@ bool Daemon::setup(std::string* error) {
   // sample waits ~kDrainMargin_s, not up to a free-running timer's period
   // (docs/performance.md, delivery latency).
   timerfd = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
-  arm_drain(mono_s() + 1.0 / cfg.loop.rate_hz);
+  arm_drain(monotonic_s() + 1.0 / cfg.loop.rate_hz);
 
   epfd = epoll_create1(EPOLL_CLOEXEC);
   auto add = [this](int fd) {
@@ -700,7 +695,7 @@ void Daemon::io_loop() {
     // Drain first: a "get" answered below then has the newest sample, even while the
     // drain timer sleeps over samples no output wants.
     last_sample_t_s = io::deliver_samples(handoff->stream, outputs, last_sample_t_s);
-    const double now = mono_s();
+    const double now = monotonic_s();
     for (const auto& out : outputs) out->on_poll(now);
     periodic(now);
     rearm_drain(now);

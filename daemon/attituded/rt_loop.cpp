@@ -14,9 +14,6 @@
 namespace att {
 namespace {
 
-// The schedule is kept in integer nanoseconds (monotonic_ns) so that it never drifts.
-double mono_s() { return static_cast<double>(monotonic_ns()) * 1e-9; }
-
 // Estimator flags that stay true without a new sample (configuration, yaw reference);
 // the per-sample ones (accel_rejected, sample_rejected, at_rest, temp_clamped) are not
 // carried into a stale tick.
@@ -135,7 +132,7 @@ void RtLoop::configure_thread() {
 void RtLoop::run() {
   const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / params_.rate_hz));
   const int publish_every = static_cast<int>(std::fmax(1.0, params_.rate_hz / 20.0));
-  loop_start_s_ = mono_s();
+  loop_start_s_ = monotonic_s();
   last_valid_.flags = kFlagInitializing;  // what a stale tick says before the first sample
   std::int64_t next_ns = monotonic_ns() + period_ns;
   int since_publish = publish_every - 1;  // the first tick publishes: STATS never shows 0 ticks
@@ -241,8 +238,7 @@ std::uint32_t RtLoop::read_mag(double read_s, PipelineOutput* out) {
       chip.field_uT = mag_.rotation * r.sample.field_uT;  // mag chip -> MPU-6050 chip
       pipeline_.step_mag(chip, out);
       last_field_s_ = r.sample.t_s;
-      for (int i = 0; i < 3; ++i)
-        stats_.mag_field_uT[static_cast<std::size_t>(i)] = chip.field_uT[i];
+      stats_.mag_field_uT = to_array(chip.field_uT);
       break;
     }
     case MagStatus::not_ready: break;  // the chip samples slower than the loop
@@ -275,7 +271,7 @@ void RtLoop::tick(double edge_t_s) {
     sensor_.read(&batch_);
   // Beside the driver's monotonic stamps, taken right after its transfers completed.
   const std::int64_t wall_ns = realtime_ns();
-  const double read_s = mono_s();
+  const double read_s = monotonic_s();
   if (batch_.status != SensorStatus::ok) {
     ++stats_.sensor_errors;
     publish_stale(batch_.flags & kSensorFlagMask, wall_ns);  // beats the heartbeat too
@@ -316,14 +312,11 @@ void RtLoop::tick(double edge_t_s) {
   s.t_s = newest.t_s;
   // The wall clock of the newest sample: a FIFO sample is older than the read.
   s.wall_ns = wall_ns - static_cast<std::int64_t>(std::llround((read_s - newest.t_s) * 1e9));
-  s.q_nb = {o.att.q_nb.w(), o.att.q_nb.x(), o.att.q_nb.y(), o.att.q_nb.z()};
-  for (int i = 0; i < 3; ++i) {
-    const auto u = static_cast<std::size_t>(i);
-    s.rate_dps[u] = o.att.rate_dps[i];
-    s.accel_g[u] = o.accel_body_g[i];
-    s.raw_accel_g[u] = newest.accel_g[i];
-    s.raw_gyro_dps[u] = newest.gyro_dps[i];
-  }
+  s.q_nb = to_array(o.att.q_nb);
+  s.rate_dps = to_array(o.att.rate_dps);
+  s.accel_g = to_array(o.accel_body_g);
+  s.raw_accel_g = to_array(newest.accel_g);
+  s.raw_gyro_dps = to_array(newest.gyro_dps);
   s.std_deg = {o.std.roll_deg, o.std.pitch_deg, o.std.yaw_deg};
   s.raw_mag = mag_.driver != nullptr && field_new_;
   if (s.raw_mag) s.raw_mag_uT = stats_.mag_field_uT;
@@ -337,7 +330,7 @@ void RtLoop::tick(double edge_t_s) {
 
 void RtLoop::publish_stale(std::uint32_t sensor_flags, std::int64_t wall_ns,
                            std::string_view cause) {
-  const double now_s = mono_s();
+  const double now_s = monotonic_s();
   const bool at_start = last_valid_.seq == 0;
   const double since_s = last_valid_or_start_s();
   if (!in_outage_) {

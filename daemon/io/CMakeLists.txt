@@ -23,11 +23,11 @@ add_library(att_io STATIC
   command.cpp
   socket_server.cpp
   output_registry.cpp)
-# flag_names.hpp names the drivers' flag bits too (drivers/sensor_flags.hpp, header only).
+# att_drivers: the clock (drivers/clock.hpp) and the drivers' flag bits flag_names.hpp names.
 target_include_directories(att_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                            $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(att_io
-  PUBLIC att_core att_files nlohmann_json::nlohmann_json
+  PUBLIC att_core att_files att_drivers nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::SYSTEMD att_warnings)
 target_compile_definitions(att_io PRIVATE ATT_RELEASE="${PROJECT_VERSION}")
 set_target_properties(att_io PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -77,9 +77,9 @@ void can_put_le(std::uint8_t* data, int start_bit, int bits, std::uint64_t raw) 
 can_frame encode_attitude(const EulerDeg& angles, std::uint32_t flags, std::uint8_t counter,
                           std::uint32_t base_id) {
   can_frame f = empty_frame(CanMessage::attitude, base_id);
-  put_signed(&f, 0, 16, angles.roll, kCanAngleLsbDeg);
-  put_signed(&f, 16, 16, angles.pitch, kCanAngleLsbDeg);
-  put_signed(&f, 32, 16, angles.yaw, kCanAngleLsbDeg);
+  put_signed(&f, 0, 16, angles.roll_deg, kCanAngleLsbDeg);
+  put_signed(&f, 16, 16, angles.pitch_deg, kCanAngleLsbDeg);
+  put_signed(&f, 32, 16, angles.yaw_deg, kCanAngleLsbDeg);
   can_put_le(f.data, 48, kCanStatusBits, flags & kStatusMask);
   put_counter(&f, counter);
   return f;

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <ctime>
 
+#include "drivers/clock.hpp"
 #include "flag_names.hpp"
 #include "json_encode.hpp"
 #include "toml_reader.hpp"
@@ -21,8 +22,7 @@ namespace att::io {
 namespace {
 
 using j1939::AddressClaimer;
-constexpr double kStandardGravity_m_s2 = 9.80665;  // g0, to turn g into m/s^2
-constexpr int kMaxFramesPerPoll = 64;              // bounds one poll's work on a flooded bus
+constexpr int kMaxFramesPerPoll = 64;  // bounds one poll's work on a flooded bus
 
 class LinuxJ1939SocketOps final : public J1939SocketOps {
  public:
@@ -78,12 +78,6 @@ class LinuxJ1939SocketOps final : public J1939SocketOps {
   }
   void close(int fd) override { ::close(fd); }
 };
-
-double monotonic_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
-}
 
 bool is_link_down_errno(int err) { return err == ENETDOWN || err == ENODEV || err == ENXIO; }
 
@@ -302,8 +296,8 @@ void J1939Sender::on_sample(const AttitudeSnapshot& snap) {
     if (i == kSsi2) {
       const EulerDeg e = euler_deg(snap);
       j1939::Ssi2 m;
-      m.pitch_deg = e.pitch;
-      m.roll_deg = e.roll;
+      m.pitch_deg = e.pitch_deg;
+      m.roll_deg = e.roll_deg;
       m.compensation = fault ? j1939::Compensation::error : j1939::Compensation::on;
       m.merit = fault ? FigureOfMerit::error
                 : (snap.flags & (kFlagAccelRejected | kFlagInitializing))
@@ -321,9 +315,9 @@ void J1939Sender::on_sample(const AttitudeSnapshot& snap) {
       send_pgn(j1939::kPgnAngularRate, j1939::encode_angular_rate(m));
     } else {
       j1939::Acceleration m;  // specific force along y (right), x (forward), z (down)
-      m.lateral_m_s2 = snap.accel_g[1] * kStandardGravity_m_s2;
-      m.longitudinal_m_s2 = snap.accel_g[0] * kStandardGravity_m_s2;
-      m.vertical_m_s2 = snap.accel_g[2] * kStandardGravity_m_s2;
+      m.lateral_m_s2 = snap.accel_g[1] * kStandardGravity;
+      m.longitudinal_m_s2 = snap.accel_g[0] * kStandardGravity;
+      m.vertical_m_s2 = snap.accel_g[2] * kStandardGravity;
       m.merit = sensor_merit;
       m.latency_ms = latency_ms;
       send_pgn(j1939::kPgnAcceleration, j1939::encode_acceleration(m));

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "attitude/rotation.hpp"
 #include "flag_names.hpp"
 #include "json_encode.hpp"
 #include "toml_reader.hpp"
@@ -18,8 +19,6 @@
 namespace att::io {
 namespace {
 
-constexpr double kDegToRad = M_PI / 180.0;
-constexpr double kStandardGravity_m_s2 = 9.80665;  // g0, to turn g into m/s^2
 constexpr std::uint32_t kImuSensors = mavlink::kSensor3dGyro | mavlink::kSensor3dAccel;
 
 // Sockaddr of a numeric target; false with *error on anything else.
@@ -92,7 +91,7 @@ class LinuxUdpSocketOps final : public UdpSocketOps {
   void close(int fd) override { ::close(fd); }
 };
 
-float rad(double deg) { return static_cast<float>(deg * kDegToRad); }
+float rad(double deg) { return static_cast<float>(deg * kRadPerDeg); }
 
 std::uint32_t time_boot_ms(double t_s) {
   return static_cast<std::uint32_t>(static_cast<std::uint64_t>(std::llround(t_s * 1e3)));
@@ -234,10 +233,12 @@ void MavlinkSender::on_sample(const AttitudeSnapshot& snap) {
   if (rate_gate_pass(&gates_[kAttitude], snap.seq, snap.t_s, snap.dt_s)) {
     mavlink::Attitude m;
     m.time_boot_ms = time_boot_ms(snap.t_s);
-    const EulerDeg e = euler_deg(snap);
-    m.roll_rad = rad(e.roll);
-    m.pitch_rad = rad(e.pitch);
-    m.yaw_rad = rad(e.yaw);
+    // Straight from the quaternion in radians, MAVLink's unit: no detour through degrees.
+    double roll = 0.0, pitch = 0.0, yaw = 0.0;
+    euler_zyx_rad(to_quaternion(snap.q_nb), &roll, &pitch, &yaw);
+    m.roll_rad = static_cast<float>(roll);
+    m.pitch_rad = static_cast<float>(pitch);
+    m.yaw_rad = static_cast<float>(yaw);
     m.rollspeed_rad_s = p;
     m.pitchspeed_rad_s = q;
     m.yawspeed_rad_s = r;
@@ -256,7 +257,7 @@ void MavlinkSender::on_sample(const AttitudeSnapshot& snap) {
     mavlink::HighresImu m;
     m.time_usec = static_cast<std::uint64_t>(std::llround(snap.t_s * 1e6));
     for (std::size_t i = 0; i < 3; ++i) {
-      m.acc_m_s2[i] = static_cast<float>(snap.accel_g[i] * kStandardGravity_m_s2);
+      m.acc_m_s2[i] = static_cast<float>(snap.accel_g[i] * kStandardGravity);
       m.gyro_rad_s[i] = rad(snap.rate_dps[i]);
     }
     m.temperature_c = static_cast<float>(snap.temp_c);

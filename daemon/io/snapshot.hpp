@@ -22,6 +22,8 @@
 #include <cstring>
 #include <type_traits>
 
+#include "attitude/units.hpp"
+
 namespace att::io {
 
 // ThreadSanitizer does not model std::atomic_thread_fence. Under TSan the seqlock uses
@@ -65,14 +67,8 @@ struct AttitudeSnapshot {
   bool raw_mag = false;
 };
 
-// Attitude as ZYX Euler angles, deg (the form CAN and the socket publish). Computed by
-// the output that needs them, on the I/O thread, never in the loop.
-struct EulerDeg {
-  double roll = 0.0;   // right side down positive, (-180, 180]
-  double pitch = 0.0;  // nose up positive, [-90, 90]
-  double yaw = 0.0;    // clockwise from above positive, (-180, 180], unreferenced
-};
-// att::euler_zyx_rad of s.q_nb, in deg.
+// Attitude as ZYX Euler angles, deg (the form CAN and the socket publish): att::euler_deg
+// of s.q_nb. Computed by the output that needs them, on the I/O thread, never in the loop.
 EulerDeg euler_deg(const AttitudeSnapshot& s);
 
 // Number of 64-bit words that hold a T.

@@ -18,6 +18,7 @@
 #include <exception>
 #include <nlohmann/json.hpp>
 
+#include "drivers/clock.hpp"
 #include "drivers/sensor_flags.hpp"
 #include "rate_gate.hpp"
 #include "toml_reader.hpp"
@@ -49,12 +50,6 @@ namespace {
 constexpr int kListenBacklog = 16;
 constexpr int kMaxEvents = 64;
 constexpr std::size_t kReadChunk = 4096;
-
-double mono_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 // uid of a connected peer; false when the kernel does not say.
 bool peer_uid(int fd, unsigned* uid) {
@@ -228,7 +223,7 @@ int SocketServer::poll(int timeout_ms) {
     accept_clients();
     sweep_closed();
   }
-  close_idle(mono_s());
+  close_idle(monotonic_s());
   return n;
 }
 
@@ -307,7 +302,7 @@ void SocketServer::accept_clients() {
     c->fd = fd;
     c->uid = uid;
     c->admin = admin;
-    c->last_command_s = mono_s();
+    c->last_command_s = monotonic_s();
     c->reload_refill_s = c->last_command_s;
     c->out.reserve(std::min<std::size_t>(params_.send_buffer_bytes, 64 * 1024));
     epoll_event ev{};
@@ -390,7 +385,7 @@ void SocketServer::handle_line(Client* c, std::string_view line) {
     return;
   }
   ++counters_.commands;
-  c->last_command_s = mono_s();
+  c->last_command_s = monotonic_s();
   try {
     handle_command(c, std::get<Command>(parsed));
   } catch (const std::exception& e) {  // a callback threw, or allocation failed

@@ -18,14 +18,14 @@ namespace {
 
 using att::FilterMode;
 using att::FilterParams;
+using att::kDegPerRad;
+using att::kRadPerDeg;
 using att::LowPassOrder;
 using att::UncertaintyModel;
 using att::UncertaintyParams;
 using att::Vec3;
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kRadPerDeg = kPi / 180.0;
-constexpr double kDegPerRad = 180.0 / kPi;
 
 // (1 / 2 pi) Int_{-inf}^{inf} |H(j w)|^2 dw by the midpoint rule on w = tan(u), u in
 // (-pi/2, pi/2): independent of the partial-fraction formula the header quotes.

@@ -64,7 +64,8 @@ AttitudeSnapshot sample_snapshot() {
   AttitudeSnapshot s;
   s.seq = 42;
   s.t_s = 12.5;
-  s.q_nb = test::quat_from_euler_deg(kSampleAngles.roll, kSampleAngles.pitch, kSampleAngles.yaw);
+  s.q_nb = test::quat_from_euler_deg(kSampleAngles.roll_deg, kSampleAngles.pitch_deg,
+                                     kSampleAngles.yaw_deg);
   s.rate_dps = {1.23, -250.5, 1999.0};
   s.accel_g = {0.012, -0.5, -1.003};
   s.temp_c = 36.53;
@@ -198,9 +199,9 @@ TEST(CanFrames, AttitudeDecodesThroughTheDbc) {
   const AttitudeSnapshot s = sample_snapshot();
   const can_frame f = encode_attitude(s, 7);
   const auto& m = msg("ATTITUDE");
-  EXPECT_WITHIN_LSB(m, "Roll", f, kSampleAngles.roll);
-  EXPECT_WITHIN_LSB(m, "Pitch", f, kSampleAngles.pitch);
-  EXPECT_WITHIN_LSB(m, "Yaw", f, kSampleAngles.yaw);
+  EXPECT_WITHIN_LSB(m, "Roll", f, kSampleAngles.roll_deg);
+  EXPECT_WITHIN_LSB(m, "Pitch", f, kSampleAngles.pitch_deg);
+  EXPECT_WITHIN_LSB(m, "Yaw", f, kSampleAngles.yaw_deg);
   EXPECT_EQ(phys(m, "Status", f), static_cast<double>(s.flags));
   EXPECT_EQ(phys(m, "Counter", f), 7.0);
 }
@@ -268,9 +269,9 @@ TEST(CanFrames, SweepOfValuesAgreesWithTheDbc) {
     s.temp_c = i / 2.5;
     const can_frame a = encode_attitude(e, 0, 0), r = encode_rates(s, 0),
                     t = encode_accel_temp(s, 0);
-    EXPECT_WITHIN_LSB(ma, "Roll", a, e.roll);
-    EXPECT_WITHIN_LSB(ma, "Pitch", a, e.pitch);
-    EXPECT_WITHIN_LSB(ma, "Yaw", a, e.yaw);
+    EXPECT_WITHIN_LSB(ma, "Roll", a, e.roll_deg);
+    EXPECT_WITHIN_LSB(ma, "Pitch", a, e.pitch_deg);
+    EXPECT_WITHIN_LSB(ma, "Yaw", a, e.yaw_deg);
     expect_xyz_within_lsb(mr, "Rate", r, s.rate_dps);
     expect_xyz_within_lsb(mt, "Acc", t, s.accel_g);
     EXPECT_WITHIN_LSB(mt, "Temperature", t, s.temp_c);
@@ -354,7 +355,7 @@ TEST(CanFrames, CounterRollsOverWithinItsField) {
     EXPECT_EQ(phys(msg("RATES"), "Counter", encode_rates(s, counter)), expected);
     EXPECT_EQ(phys(msg("ACCEL_TEMP"), "Counter", encode_accel_temp(s, counter)), expected);
     // The counter never spills into the neighbouring signals.
-    EXPECT_WITHIN_LSB(msg("ATTITUDE"), "Yaw", encode_attitude(s, counter), kSampleAngles.yaw);
+    EXPECT_WITHIN_LSB(msg("ATTITUDE"), "Yaw", encode_attitude(s, counter), kSampleAngles.yaw_deg);
     EXPECT_EQ(phys(msg("ATTITUDE"), "Status", encode_attitude(s, counter)), s.flags);
   }
 }

@@ -29,9 +29,10 @@ Bytes bytes_of(const can_frame& f) {
 
 TEST(CanWire, AttitudeFrameIsTheHandDerivedBytes) {
   EulerDeg e;
-  e.roll = 12.348;    // BO_ 256 Roll 0|16@1- (0.01): 1234.8 -> 1235 = 0x04D3 (trunc 1234)
-  e.pitch = -45.678;  // Pitch 16|16@1-: -4567.8 -> -4568 = 0x10000 - 4568 = 0xEE28 (trunc -4567)
-  e.yaw = -1.002;     // Yaw 32|16@1-: -100.2 -> -100 = 0xFF9C (floor -101)
+  e.roll_deg = 12.348;  // BO_ 256 Roll 0|16@1- (0.01): 1234.8 -> 1235 = 0x04D3 (trunc 1234)
+  e.pitch_deg =
+      -45.678;         // Pitch 16|16@1-: -4567.8 -> -4568 = 0x10000 - 4568 = 0xEE28 (trunc -4567)
+  e.yaw_deg = -1.002;  // Yaw 32|16@1-: -100.2 -> -100 = 0xFF9C (floor -101)
   // Status 48|12@1+: VAL_ yaw_unreferenced 2 | no_tempcal 8 | saturated 1024 = 0x40A;
   // Counter 60|4@1+ = 11 = 0xB. Bits 48..63 = 0xB40A: byte 6 0x0A, byte 7 0xB4.
   const can_frame f = encode_attitude(e, 2u | 8u | 1024u, 11);

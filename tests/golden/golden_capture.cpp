@@ -103,14 +103,11 @@ io::AttitudeSnapshot snapshot(std::uint64_t seq, const SensorBatch& batch, const
   s.t_s = newest.t_s;
   const std::int64_t wall_ns = 1'798'761'600'000'000'000LL + std::llround(read_s * 1e9);
   s.wall_ns = wall_ns - std::llround((read_s - newest.t_s) * 1e9);
-  s.q_nb = {o.att.q_nb.w(), o.att.q_nb.x(), o.att.q_nb.y(), o.att.q_nb.z()};
-  for (int i = 0; i < 3; ++i) {
-    const auto u = static_cast<std::size_t>(i);
-    s.rate_dps[u] = o.att.rate_dps[i];
-    s.accel_g[u] = o.accel_body_g[i];
-    s.raw_accel_g[u] = newest.accel_g[i];
-    s.raw_gyro_dps[u] = newest.gyro_dps[i];
-  }
+  s.q_nb = to_array(o.att.q_nb);
+  s.rate_dps = to_array(o.att.rate_dps);
+  s.accel_g = to_array(o.accel_body_g);
+  s.raw_accel_g = to_array(newest.accel_g);
+  s.raw_gyro_dps = to_array(newest.gyro_dps);
   s.std_deg = {o.std.roll_deg, o.std.pitch_deg, o.std.yaw_deg};
   s.temp_c = newest.temp_c;
   s.dt_s = o.att.dt_s;

@@ -10,11 +10,10 @@
 #include "attitude/flags.hpp"
 #include "attitude/mounting.hpp"
 #include "attitude/pipeline.hpp"
+#include "attitude/units.hpp"
 
 namespace att::broad {
 namespace {
-
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
 // Comma-separated fields of one line (a trailing '\r' is dropped).
 std::vector<std::string_view> split_csv(std::string_view line) {

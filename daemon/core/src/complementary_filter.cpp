@@ -12,8 +12,6 @@ namespace att {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kDegPerRad = 180.0 / kPi;
-constexpr double kRadPerDeg = kPi / 180.0;
 
 // Per-axis clamp to [-limit, limit].
 Vec3 clamp_abs(const Vec3& v, double limit) {

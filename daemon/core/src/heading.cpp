@@ -12,8 +12,6 @@
 namespace att {
 namespace {
 
-constexpr double kRadPerDeg = std::numbers::pi / 180.0;
-
 // 1 - exp(-dt / tau): the first-order low-pass gain; tau <= 0 gives 0 (disabled).
 double gain_from_tau(double tau_s, double dt_s) {
   if (!(tau_s > 0.0) || !(dt_s > 0.0)) return 0.0;

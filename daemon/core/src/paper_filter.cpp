@@ -6,11 +6,7 @@
 #include "attitude/rotation.hpp"
 
 namespace att {
-namespace {
-
-constexpr double kRadPerDeg = std::numbers::pi / 180.0;
-
-}  // namespace
+namespace {}  // namespace
 
 double PaperFilter::gain(const FilterParams& p, double dt_s) {
   return p.k ? *p.k : dt_s / (p.tau_s + dt_s);

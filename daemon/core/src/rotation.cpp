@@ -9,7 +9,6 @@ namespace att {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kDegPerRad = 180.0 / kPi;
 
 // atan2's [-pi, pi] to (-pi, pi]: the same as wrap_pi for such an angle (remainder
 // returns it unchanged), without the remainder call.

@@ -5,11 +5,11 @@
 #include <cmath>
 #include <numbers>
 
+#include "attitude/units.hpp"
+
 namespace att {
 namespace {
 
-constexpr double kRadPerDeg = std::numbers::pi / 180.0;
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 constexpr double kSqrt2 = std::numbers::sqrt2;
 
 // Time constant of the low-pass's envelope: the real part of its poles is -1 / this.

@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 
 #include "attitude/types.hpp"
+#include "attitude/units.hpp"
 
 namespace att {
 
@@ -34,11 +35,6 @@ void euler_zyx_rad(const Eigen::Quaterniond& q_nb, double* roll, double* pitch, 
 
 // The same in degrees, for the outputs that publish angles. The filters never compute
 // them: an output that needs angles calls this on the quaternion it publishes.
-struct EulerDeg {
-  double roll_deg = 0.0;   // right side down positive, (-180, 180]
-  double pitch_deg = 0.0;  // nose up positive, [-90, 90]
-  double yaw_deg = 0.0;    // clockwise from above positive, (-180, 180], unreferenced
-};
 EulerDeg euler_deg(const Eigen::Quaterniond& q_nb);
 
 }  // namespace att
