@@ -31,11 +31,21 @@ foreach(t ${ATT_FUZZ_TARGETS})
   add_dependencies(fuzz_all fuzz_${t})
 endforeach()
 
+# The shipped config seeds the config target from etc/attituded.toml itself (a copy in
+# the corpus would go stale), in a seed folder of the build beside the corpus.
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/seed)
+foreach(t ${ATT_FUZZ_TARGETS})
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/seed/${t})
+endforeach()
+configure_file(${PROJECT_SOURCE_DIR}/etc/attituded.toml
+               ${CMAKE_CURRENT_BINARY_DIR}/seed/config/etc_attituded.toml COPYONLY)
+
 # With the tests: each target replays its seed corpus once (a quick regression check).
 if(ATT_BUILD_TESTS)
   foreach(t ${ATT_FUZZ_TARGETS})
     add_test(NAME fuzz_${t}_corpus
-      COMMAND fuzz_${t} -runs=0 ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t})
+      COMMAND fuzz_${t} -runs=0 ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t}
+              ${CMAKE_CURRENT_BINARY_DIR}/seed/${t})
     set_tests_properties(fuzz_${t}_corpus PROPERTIES LABELS fuzz)
   endforeach()
 endif()

@@ -37,7 +37,7 @@ run_one() {
   if [ "$t" = socket_server ]; then max_len=12000; fi
   "$build/tests/fuzz/fuzz_$t" -max_total_time="$secs" -rss_limit_mb=2048 -timeout=10 \
     -max_len=$max_len -print_final_stats=1 -artifact_prefix="$build/artifacts/$t-" \
-    "$build/corpus/$t" "tests/fuzz/corpus/$t" >"$build/logs/$t.log" 2>&1
+    "$build/corpus/$t" "tests/fuzz/corpus/$t" "$build/tests/fuzz/seed/$t" >"$build/logs/$t.log" 2>&1
 }
 
 pids=(); names=(); failed=()
