@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "config_path.hpp"
+#include "drivers/clock.hpp"
 #include "drivers/mag_registry.hpp"
 #include "json_encode.hpp"
 #include "log.hpp"
@@ -34,12 +35,6 @@ namespace att {
 namespace {
 
 using nlohmann::json;
-
-double mono_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 // Oldest first.
 json overrun_log_json(const OverrunLog& log) {
@@ -672,7 +667,7 @@ bool Daemon::setup(std::string* error) {
   for (const auto& out : outputs)
     stats.push_back({std::string(out->name()), [o = out.get()] { return o->stats_json(); }});
   for (const auto& out : outputs) out->serve_stats(stats);
-  const double now_s = mono_s();
+  const double now_s = monotonic_s();
   for (const auto& out : outputs) out->on_poll(now_s);  // CAN: the first open attempt
 
   // The I/O thread drains the hand-off ring on a one-shot timer that io_loop() re-arms
@@ -681,7 +676,7 @@ bool Daemon::setup(std::string* error) {
   // sample waits ~kDrainMargin_s, not up to a free-running timer's period
   // (docs/performance.md, delivery latency).
   timerfd = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
-  arm_drain(mono_s() + 1.0 / cfg.loop.rate_hz);
+  arm_drain(monotonic_s() + 1.0 / cfg.loop.rate_hz);
 
   epfd = epoll_create1(EPOLL_CLOEXEC);
   auto add = [this](int fd) {
@@ -770,7 +765,7 @@ void Daemon::io_loop() {
       } else if (fd == reload_fd) {
         std::uint64_t count = 0;
         if (read(reload_fd, &count, sizeof count) == static_cast<ssize_t>(sizeof count))
-          reload_parsed(mono_s());
+          reload_parsed(monotonic_s());
       } else if (fd == timerfd) {
         std::uint64_t expirations = 0;
         ssize_t rc = read(timerfd, &expirations, sizeof expirations);
@@ -781,7 +776,7 @@ void Daemon::io_loop() {
     // drain timer sleeps over samples no output wants.
     last_sample_t_s =
         io::deliver_samples(handoff->stream, outputs, last_sample_t_s, stall_cover.seq_offset());
-    const double now = mono_s();
+    const double now = monotonic_s();
     // A loop stalled in a transfer: its ticks, flagged stale, from the I/O side.
     bool stood_in = false;
     for (io::AttitudeSnapshot s;
