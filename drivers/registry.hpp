@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "attitude/mounting.hpp"
+#include "attitude/vibration.hpp"
 #include "data_ready.hpp"
 #include "sensor.hpp"
 
@@ -93,6 +94,9 @@ struct SensorDriverEntry {
   // The i2c-dev device the settings put the chip on ("/dev/i2c-1"): the default of a
   // magnetometer beside it (mag.device).
   std::string (*bus_device)(const SensorDriverConfigs& drivers) = nullptr;
+  // The readings at which the configured ranges clip, chip frame (the pipeline's clip
+  // counters); null: the driver does not say, nothing is counted.
+  ClipLevels (*clip_levels)(const SensorDriverConfigs& drivers) = nullptr;
 };
 
 // Every driver, in the order they are documented.

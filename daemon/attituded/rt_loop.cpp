@@ -323,7 +323,13 @@ void RtLoop::tick(double edge_t_s) {
     s.accel_g[u] = o.accel_body_g[i];
     s.raw_accel_g[u] = newest.accel_g[i];
     s.raw_gyro_dps[u] = newest.gyro_dps[i];
+    s.vib_accel_g[u] = o.vibration.accel_g[i];
+    s.vib_gyro_dps[u] = o.vibration.gyro_dps[i];
+    s.lin_accel_body_g[u] = o.lin_accel.body_g[i];
+    s.lin_accel_ned_g[u] = o.lin_accel.ned_g[i];
   }
+  s.clip_accel = o.vibration.accel_clip;
+  s.clip_gyro = o.vibration.gyro_clip;
   s.std_deg = {o.std.roll_deg, o.std.pitch_deg, o.std.yaw_deg};
   s.raw_mag = mag_.driver != nullptr && field_new_;
   if (s.raw_mag) s.raw_mag_uT = stats_.mag_field_uT;

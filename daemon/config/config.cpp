@@ -349,6 +349,10 @@ PipelineParams pipeline_params(const Config& cfg, const Tempcal& tempcal, bool t
   p.tempcal = tempcal;
   p.tempcal_invalid = tempcal_invalid;
   p.filter = cfg.filter;
+  // The clip counters' levels: the configured ranges' full-scale codes.
+  std::string no_driver;
+  const SensorDriverEntry* driver = find_sensor_driver(cfg.sensor.driver, &no_driver);
+  if (driver && driver->clip_levels) p.vibration.clip = driver->clip_levels(cfg.sensor.drivers);
   return p;
 }
 

@@ -11,7 +11,8 @@ add_library(att_core STATIC
   src/filter.cpp
   src/heading.cpp
   src/pipeline.cpp
-  src/uncertainty.cpp)
+  src/uncertainty.cpp
+  src/vibration.cpp)
 target_include_directories(att_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(att_core PUBLIC Eigen3::Eigen PRIVATE att_warnings)
 set_target_properties(att_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

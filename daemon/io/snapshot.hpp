@@ -63,6 +63,15 @@ struct AttitudeSnapshot {
   // rotation, before its calibration), µT; raw_mag false: none this period.
   std::array<double, 3> raw_mag_uT{};
   bool raw_mag = false;
+  // Vibration (att::Vibration): RMS of the high-passed chip-frame accel and gyro over
+  // the last full window, g and deg/s; clipped samples per chip axis, since start.
+  std::array<double, 3> vib_accel_g{};
+  std::array<double, 3> vib_gyro_dps{};
+  std::array<std::uint32_t, 3> clip_accel{};
+  std::array<std::uint32_t, 3> clip_gyro{};
+  // Specific force with gravity removed (att::linear_accel), body FRD and NED, g.
+  std::array<double, 3> lin_accel_body_g{};
+  std::array<double, 3> lin_accel_ned_g{};
 };
 
 // Attitude as ZYX Euler angles, deg (the form CAN and the socket publish). Computed by

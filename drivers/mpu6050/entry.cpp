@@ -4,8 +4,15 @@
 #include <algorithm>
 
 #include "toml_reader.hpp"
+#include "units.hpp"
 
 namespace att::mpu6050 {
+
+ClipLevels clip_levels(const SensorDriverConfigs& drivers) {
+  const Mpu6050Config& c = drivers.get<Mpu6050Config>(kDriverEntry.name);
+  return {int16_clip_level(1.0 / accel_lsb_per_g(c.accel_range)),
+          int16_clip_level(1.0 / gyro_lsb_per_dps(c.gyro_range))};
+}
 
 Mpu6050Config parse_config(TomlSection& s) {
   Mpu6050Config c;

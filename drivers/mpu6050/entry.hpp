@@ -33,6 +33,9 @@ class Mpu6050Stack final : public DriverStack<ImuDriver, Mpu6050> {
 // simulator, which is this chip on a simulated bus, uses them too.
 Mpu6050Config parse_config(TomlSection& sensor);
 
+// Within one LSB of the int16 full-scale codes at the configured ranges.
+ClipLevels clip_levels(const SensorDriverConfigs& drivers);
+
 std::unique_ptr<ImuDriver> make_driver(const SensorSetup& setup, std::string* error);
 
 inline constexpr SensorDriverEntry kDriverEntry = {
@@ -45,6 +48,7 @@ inline constexpr SensorDriverEntry kDriverEntry = {
     },
     true,  // INT pin: INT_ENABLE DATA_RDY_EN
     [](const SensorDriverConfigs& d) { return d.get<Mpu6050Config>("mpu6050").bus.device; },
+    clip_levels,
 };
 
 }  // namespace att::mpu6050

@@ -75,6 +75,7 @@ inline constexpr SensorDriverEntry kDriverEntry = {
     },
     false,  // a simulated chip drives no GPIO line
     mpu6050::kDriverEntry.bus_device,
+    mpu6050::kDriverEntry.clip_levels,
 };
 
 }  // namespace att::sim

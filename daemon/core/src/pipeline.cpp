@@ -19,13 +19,17 @@ double lowpass_tau_s(const FilterParams& p, double dt_s) {
 }  // namespace
 
 Pipeline::Pipeline(const PipelineParams& params)
-    : params_(params), filter_(params.filter), uncertainty_(params.uncertainty) {}
+    : params_(params),
+      filter_(params.filter),
+      uncertainty_(params.uncertainty),
+      vibration_(params.vibration) {}
 
 void Pipeline::swap_params(PipelineParams& params) {
   const Vec3 before = tempcal_correction_body_dps(params_, last_temp_c_);
   std::swap(params_, params);
   filter_.set_params(params_.filter);
   uncertainty_.set_params(params_.uncertainty);
+  vibration_.set_params(params_.vibration);
   filter_.shift_gyro(before - tempcal_correction_body_dps(params_, last_temp_c_));
 }
 
@@ -74,7 +78,12 @@ PipelineOutput Pipeline::step(const ImuSample& chip) {
                                (flags & kFlagYawUnreferenced) == 0, fp.heading.tau_s)
                          : uncertainty_.current(lowpass_tau_s(fp, out.att.dt_s), lowpass_order(fp));
 
-  // 4. Counters.
+  // 4. Vibration and clipping on the chip's own readings; gravity out of the accel.
+  vibration_.step(chip);
+  out.vibration = vibration_.status();
+  out.lin_accel = linear_accel(out.att.q_nb, out.accel_body_g);
+
+  // 5. Counters.
   if (out.accepted) {
     ++counters_.accepted;
     if (flags & kFlagAccelRejected) ++counters_.accel_rejected;

@@ -11,6 +11,7 @@
 #include "attitude/flags.hpp"
 #include "attitude/imu_correction.hpp"
 #include "attitude/uncertainty.hpp"
+#include "attitude/vibration.hpp"
 
 namespace att {
 
@@ -19,6 +20,7 @@ namespace att {
 struct PipelineParams : ImuCorrectionParams {
   FilterParams filter;
   UncertaintyParams uncertainty;
+  VibrationParams vibration;  // vibration metric and clip levels (attitude/vibration.hpp)
 };
 
 struct PipelineCounters {
@@ -55,6 +57,8 @@ struct PipelineOutput {
   double t_s = 0.0;
   std::uint32_t flags = 0;  // all att::Flag bits for this step
   bool accepted = false;
+  VibrationStatus vibration;  // vibration metric and clip counts, chip frame
+  LinearAccel lin_accel;      // gravity removed, body and NED frames
 };
 
 class Pipeline {
@@ -84,6 +88,7 @@ class Pipeline {
   PipelineParams params_;
   Filter filter_;
   UncertaintyModel uncertainty_;
+  Vibration vibration_;
   double last_temp_c_ = std::numeric_limits<double>::quiet_NaN();
   PipelineCounters counters_;
 };
