@@ -15,6 +15,7 @@ add_library(att_io STATIC
   mavlink_codec.cpp
   mavlink_sender.cpp
   j1939_codec.cpp
+  j1939_link.cpp
   j1939_sender.cpp
   command.cpp
   socket_server.cpp)

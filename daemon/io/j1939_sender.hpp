@@ -1,23 +1,10 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// J1939 for the I/O thread, through the kernel's J1939 stack (CAN_J1939 sockets, module
-// can-j1939, Linux >= 5.4): one non-blocking socket bound to the interface with our NAME
-// and source address, address claiming per J1939-81 (j1939_codec.hpp's AddressClaimer),
-// and the inclinometer PGNs SSI2, angular rate and acceleration at their own rates.
-//
-// The kernel tracks every ECU's claims and refuses to send from an address that is not
-// (yet) ours, but sends no claim itself (net/can/j1939/address-claim.c): this output
-// sends Address Claimed at start, again when a lower-priority NAME contends for our
-// address or a Request asks for it, and moves or stops when a higher-priority NAME wins.
-//
-// Faults are counted, never fatal and never blocking:
-//   interface missing / no can-j1939 at start  -> state down, retried every retry_interval_s
-//   a PGN due while claiming or without address -> dropped_unclaimed
-//   ENOBUFS / EAGAIN -> dropped_busy;  ENETDOWN / ENODEV -> dropped_down, reopened
-//   EADDRNOTAVAIL (the kernel says the address is not ours) -> dropped_unclaimed
-//   any other error -> dropped_error, last_errno
-// Frames are read every on_poll (the I/O loop wakes at least every 100 ms, every sample
-// period while a PGN streams), so a claim or a Request is answered within that bound.
+// J1939 for the I/O thread: the inclinometer PGNs SSI2, angular rate and acceleration
+// at their own rates, on the CAN_J1939 socket and address claim of j1939_link.hpp (whose
+// fault counting it shares). Frames are read every on_poll (the I/O loop wakes at least
+// every 100 ms, every sample period while a PGN streams), so a claim or a Request is
+// answered within that bound.
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -25,9 +12,9 @@
 
 #include "counter_table.hpp"
 #include "j1939_codec.hpp"
+#include "j1939_link.hpp"
 #include "output.hpp"
 #include "rate_gate.hpp"
-#include "reopen_timer.hpp"
 #include "snapshot.hpp"
 
 namespace att::io {
@@ -54,19 +41,8 @@ struct J1939SenderParams {
   double retry_interval_s = 1.0;       // s between socket attempts while down
 };
 
-struct J1939SenderCounters {
-  std::uint64_t frames_sent = 0;        // data PGNs
-  std::uint64_t claims_sent = 0;        // Address Claimed, Cannot Claim included
-  std::uint64_t claims_defended = 0;    // a lower-priority NAME claimed our address
-  std::uint64_t addresses_lost = 0;     // a higher-priority NAME took our address
-  std::uint64_t requests_answered = 0;  // Requests for Address Claimed
-  std::uint64_t dropped_unclaimed = 0;  // due while claiming or without an address
-  std::uint64_t dropped_busy = 0;       // ENOBUFS, EAGAIN
-  std::uint64_t dropped_down = 0;       // due while down, or ENETDOWN/ENODEV on send
-  std::uint64_t dropped_error = 0;      // any other send error
-  std::uint64_t out_of_range = 0;       // a value sent as its field's error indicator
-  std::uint64_t open_failures = 0;
-  int last_errno = 0;
+struct J1939SenderCounters : J1939LinkCounters {
+  std::uint64_t out_of_range = 0;  // a value sent as its field's error indicator
 };
 
 // STATS "j1939" keys of the counters (last_errno goes out as the text "last_error").
@@ -83,30 +59,6 @@ inline constexpr CounterField<J1939SenderCounters> kJ1939SenderCounterFields[] =
     {"out_of_range", &J1939SenderCounters::out_of_range},
     {"open_failures", &J1939SenderCounters::open_failures},
 };
-
-// One frame received on the J1939 socket.
-struct J1939Received {
-  std::uint32_t pgn = 0;
-  std::uint8_t sa = j1939::kGlobalAddress;  // source address
-  std::uint8_t len = 0;
-  std::uint8_t data[8] = {};
-};
-
-// Socket calls, injected so tests can play the bus.
-class J1939SocketOps {
- public:
-  virtual ~J1939SocketOps() = default;
-  // Non-blocking CAN_J1939 socket on `ifname` bound to (name, address), broadcast
-  // allowed, receiving Address Claimed and Request only. fd >= 0, or -errno.
-  virtual int open(const std::string& ifname, std::uint64_t name, std::uint8_t address) = 0;
-  // Broadcasts `pgn` (0 when queued, else the errno; never blocks).
-  virtual int send(int fd, std::uint32_t pgn, std::uint8_t priority, const std::uint8_t* data,
-                   std::size_t n) = 0;
-  // One pending frame: 1 when *out was filled, 0 when none is pending, -errno on error.
-  virtual int receive(int fd, J1939Received* out) = 0;
-  virtual void close(int fd) = 0;
-};
-J1939SocketOps& linux_j1939_socket_ops();
 
 class J1939Sender final : public Output {
  public:
@@ -132,31 +84,18 @@ class J1939Sender final : public Output {
   void shutdown() override;
 
   const J1939SenderCounters& counters() const { return counters_; }
-  const j1939::AddressClaimer& claimer() const { return claimer_; }
-  bool up() const { return fd_ >= 0; }
+  const j1939::AddressClaimer& claimer() const { return link_.claimer(); }
+  bool up() const { return link_.up(); }
 
  private:
-  void open_socket(double now_s);
-  void receive_all(double now_s);
-  void act(j1939::AddressClaimer::Action action);
-  void send_claim();
-  bool rebind(std::uint8_t address);
   void send_pgn(std::uint32_t pgn, const j1939::EncodeResult& r);
-  void count_socket_error(int err);
-  void log(const std::string& text) const;
 
   J1939SenderParams params_;
-  LogFn log_;
-  J1939SocketOps* ops_;
   std::function<double()> clock_;
-  int fd_ = -1;
-  std::uint8_t bound_address_ = j1939::kGlobalAddress;
-  double now_s_ = 0.0;
-  ReopenTimer reopen_;
-  j1939::AddressClaimer claimer_;
+  J1939SenderCounters counters_;
+  J1939Link link_;
   enum Gate { kSsi2, kAngularRate, kAcceleration, kGateCount };
   RateGate gates_[kGateCount];
-  J1939SenderCounters counters_;
 };
 
 }  // namespace att::io

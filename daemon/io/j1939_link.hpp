@@ -1,0 +1,126 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The CAN_J1939 socket and the J1939-81 / ISO 11783-5 address claim, shared by the
+// outputs on that link layer: J1939 (j1939_sender.hpp) and NMEA 2000
+// (nmea2000_sender.hpp). One non-blocking socket bound to the interface with our NAME
+// and source address, receiving Address Claimed and Request only.
+//
+// The kernel tracks every ECU's claims and refuses to send from an address that is not
+// (yet) ours, but sends no claim itself (net/can/j1939/address-claim.c): the link sends
+// Address Claimed at start, again when a lower-priority NAME contends for our address or
+// a Request asks for it, and moves or stops when a higher-priority NAME wins. A Request
+// for any other PGN goes to the output (RequestFn).
+//
+// Faults are counted, never fatal and never blocking:
+//   interface missing / no can-j1939 at start  -> state down, retried every retry_interval_s
+//   a frame due while claiming or without address -> dropped_unclaimed
+//   ENOBUFS / EAGAIN -> dropped_busy;  ENETDOWN / ENODEV -> dropped_down, reopened
+//   EADDRNOTAVAIL (the kernel says the address is not ours) -> dropped_unclaimed
+//   any other error -> dropped_error, last_errno
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <string_view>
+
+#include "j1939_codec.hpp"
+#include "json_encode.hpp"
+#include "output.hpp"
+#include "reopen_timer.hpp"
+
+namespace att::io {
+
+struct J1939LinkCounters {
+  std::uint64_t frames_sent = 0;        // data frames
+  std::uint64_t claims_sent = 0;        // Address Claimed, Cannot Claim included
+  std::uint64_t claims_defended = 0;    // a lower-priority NAME claimed our address
+  std::uint64_t addresses_lost = 0;     // a higher-priority NAME took our address
+  std::uint64_t requests_answered = 0;  // Requests we answered (Address Claimed or other)
+  std::uint64_t dropped_unclaimed = 0;  // due while claiming or without an address
+  std::uint64_t dropped_busy = 0;       // ENOBUFS, EAGAIN
+  std::uint64_t dropped_down = 0;       // due while down, or ENETDOWN/ENODEV on send
+  std::uint64_t dropped_error = 0;      // any other send error
+  std::uint64_t open_failures = 0;
+  int last_errno = 0;
+};
+
+// One frame received on the J1939 socket.
+struct J1939Received {
+  std::uint32_t pgn = 0;
+  std::uint8_t sa = j1939::kGlobalAddress;  // source address
+  std::uint8_t len = 0;
+  std::uint8_t data[8] = {};
+};
+
+// Socket calls, injected so tests can play the bus.
+class J1939SocketOps {
+ public:
+  virtual ~J1939SocketOps() = default;
+  // Non-blocking CAN_J1939 socket on `ifname` bound to (name, address), broadcast
+  // allowed, receiving Address Claimed and Request only. fd >= 0, or -errno.
+  virtual int open(const std::string& ifname, std::uint64_t name, std::uint8_t address) = 0;
+  // Broadcasts `pgn` (0 when queued, else the errno; never blocks).
+  virtual int send(int fd, std::uint32_t pgn, std::uint8_t priority, const std::uint8_t* data,
+                   std::size_t n) = 0;
+  // One pending frame: 1 when *out was filled, 0 when none is pending, -errno on error.
+  virtual int receive(int fd, J1939Received* out) = 0;
+  virtual void close(int fd) = 0;
+};
+J1939SocketOps& linux_j1939_socket_ops();
+
+struct J1939LinkParams {
+  std::string interface = "can0";
+  std::uint8_t address = 0xE2;  // preferred source address, 0..253
+  std::uint64_t name = 0;       // the 64-bit NAME (j1939::pack_name)
+  double retry_interval_s = 1.0;
+};
+
+class J1939Link {
+ public:
+  // A Request (PGN 59904) for `pgn`, other than Address Claimed, from `sa`: true when
+  // the output answered it (counted in requests_answered).
+  using RequestFn = std::function<bool(std::uint32_t pgn, std::uint8_t sa)>;
+
+  // `prefix` heads the log lines ("j1939", "nmea2000"); `ops` must outlive the link;
+  // `counters` is the output's, which embeds J1939LinkCounters.
+  J1939Link(std::string_view prefix, const J1939LinkParams& params, LogFn log, J1939SocketOps* ops,
+            J1939LinkCounters* counters);
+  ~J1939Link();
+  J1939Link(const J1939Link&) = delete;
+  J1939Link& operator=(const J1939Link&) = delete;
+
+  // Opens or reopens the socket, reads claims and requests, answers them, and lets a
+  // pending claim stand after 250 ms (now_s: CLOCK_MONOTONIC).
+  void poll(double now_s, const RequestFn& on_request = {});
+  // A data frame, once the address is claimed: counts frames_sent or why it was dropped.
+  void send(std::uint32_t pgn, std::uint8_t priority, const std::uint8_t* data, std::size_t n);
+  // interface, state (down, claiming, claimed, cannot_claim), address, name (16 hex
+  // digits), last_error into j.
+  void stats(nlohmann::json* j) const;
+  void shutdown();
+
+  const j1939::AddressClaimer& claimer() const { return claimer_; }
+  bool up() const { return fd_ >= 0; }
+  bool can_send() const { return fd_ >= 0 && claimer_.can_send(); }
+
+ private:
+  void open_socket(double now_s);
+  void receive_all(double now_s, const RequestFn& on_request);
+  void act(j1939::AddressClaimer::Action action);
+  void send_claim();
+  bool rebind(std::uint8_t address);
+  void count_socket_error(int err);
+  void log(const std::string& text) const;
+
+  std::string prefix_;
+  J1939LinkParams params_;
+  LogFn log_;
+  J1939SocketOps* ops_;
+  J1939LinkCounters* counters_;
+  int fd_ = -1;
+  std::uint8_t bound_address_ = j1939::kGlobalAddress;
+  double now_s_ = 0.0;
+  ReopenTimer reopen_;
+  j1939::AddressClaimer claimer_;
+};
+
+}  // namespace att::io
