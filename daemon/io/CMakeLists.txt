@@ -17,6 +17,8 @@ add_library(att_io STATIC
   j1939_codec.cpp
   j1939_link.cpp
   j1939_sender.cpp
+  nmea2000_codec.cpp
+  nmea2000_sender.cpp
   command.cpp
   socket_server.cpp)
 # flag_names.hpp names the drivers' flag bits too (drivers/sensor_flags.hpp, header only).

@@ -1,0 +1,117 @@
+// SPDX-License-Identifier: MIT
+#include "nmea2000_sender.hpp"
+
+#include <cmath>
+
+#include "flag_names.hpp"
+#include "json_encode.hpp"
+
+namespace att::io {
+namespace {
+
+constexpr double kRadPerDeg = 0.017453292519943295;
+constexpr std::uint8_t kMaxCounter = 252;  // SID and heartbeat counter wrap after 252
+
+std::uint8_t next_counter(std::uint8_t c) {
+  return c >= kMaxCounter ? 0 : static_cast<std::uint8_t>(c + 1);
+}
+
+J1939LinkParams link_params(const Nmea2000SenderParams& p) {
+  return {p.interface, p.address, j1939::pack_name(p.name), p.retry_interval_s};
+}
+
+}  // namespace
+
+Nmea2000Sender::Nmea2000Sender(const Nmea2000SenderParams& params, LogFn log, J1939SocketOps* ops)
+    : params_(params), link_("nmea2000", link_params(params), std::move(log), ops, &counters_) {
+  const double rates_hz[kGateCount] = {params.attitude_rate_hz, params.rate_of_turn_rate_hz,
+                                       params.heading_rate_hz};
+  for (int i = 0; i < kGateCount; ++i)
+    gates_[i] = rates_hz[i] > 0.0 ? make_rate_gate(rates_hz[i]) : rate_gate_off();
+}
+
+Nmea2000Sender::~Nmea2000Sender() { shutdown(); }
+
+void Nmea2000Sender::shutdown() { link_.shutdown(); }
+
+void Nmea2000Sender::on_poll(double now_s) {
+  link_.poll(now_s, [this](std::uint32_t pgn, std::uint8_t) { return answer_request(pgn); });
+  if (link_.can_send() && now_s >= next_heartbeat_s_) {
+    const double interval_ms = std::fmin(std::round(params_.heartbeat_interval_s * 1e3), 65532.0);
+    const n2k::Payload p =
+        n2k::encode_heartbeat(static_cast<std::uint16_t>(interval_ms), heartbeat_counter_, fault_);
+    link_.send(n2k::kPgnHeartbeat, n2k::kPriorityHeartbeat, p.data(), p.size());
+    heartbeat_counter_ = next_counter(heartbeat_counter_);
+    next_heartbeat_s_ = now_s + params_.heartbeat_interval_s;
+  }
+}
+
+// 126996 on an ISO Request; anything else we do not send is not answered.
+bool Nmea2000Sender::answer_request(std::uint32_t pgn) {
+  if (pgn != n2k::kPgnProductInformation) return false;
+  const auto bytes = n2k::product_information(params_.product);
+  n2k::Payload frames[32];
+  const std::size_t n =
+      n2k::fast_packet(bytes.data(), bytes.size(), fast_packet_sequence_, frames, 32);
+  fast_packet_sequence_ = static_cast<std::uint8_t>((fast_packet_sequence_ + 1) & 7u);
+  for (std::size_t i = 0; i < n; ++i)
+    link_.send(n2k::kPgnProductInformation, n2k::kPriorityProductInformation, frames[i].data(),
+               frames[i].size());
+  return true;
+}
+
+void Nmea2000Sender::send(std::uint32_t pgn, std::uint8_t priority, const n2k::Encoded& e) {
+  if (e.out_of_range && link_.can_send()) ++counters_.out_of_range;
+  link_.send(pgn, priority, e.data.data(), e.data.size());
+}
+
+void Nmea2000Sender::on_sample(const AttitudeSnapshot& snap) {
+  bool due[kGateCount];
+  bool any = false;
+  for (int i = 0; i < kGateCount; ++i) {
+    due[i] = rate_gate_pass(&gates_[i], snap.seq, snap.t_s, snap.dt_s);
+    any = any || due[i];
+  }
+  fault_ = (snap.flags & (kFlagSensorFault | kFlagStuckData)) != 0;
+  if (!any) return;
+  const bool stale = (snap.flags & kFlagStale) != 0;
+  const bool referenced = (snap.flags & kFlagYawUnreferenced) == 0;
+  const double nan = std::nan("");
+  const EulerDeg e = euler_deg(snap);
+  const double roll = stale ? nan : e.roll * kRadPerDeg;
+  const double pitch = stale ? nan : e.pitch * kRadPerDeg;
+  const double yaw = stale || !referenced ? nan : e.yaw * kRadPerDeg;
+  const std::uint8_t sid = sid_;
+  sid_ = next_counter(sid_);
+  if (due[kAttitude])
+    send(n2k::kPgnAttitude, n2k::kPriorityAttitude, n2k::encode_attitude(sid, yaw, pitch, roll));
+  if (due[kRateOfTurn]) {
+    // The heading's rate (ZYX Euler kinematics): psi' = (q sin(roll) + r cos(roll)) / cos(pitch),
+    // q, r the body rates about y and z.
+    const double q = snap.rate_dps[1] * kRadPerDeg;
+    const double r = snap.rate_dps[2] * kRadPerDeg;
+    const double rate = stale ? nan : (q * std::sin(roll) + r * std::cos(roll)) / std::cos(pitch);
+    send(n2k::kPgnRateOfTurn, n2k::kPriorityHeading, n2k::encode_rate_of_turn(sid, rate));
+  }
+  if (due[kHeading] && referenced && !stale) {
+    const n2k::HeadingReference ref =
+        params_.heading_true ? n2k::HeadingReference::true_north : n2k::HeadingReference::magnetic;
+    const double variation = params_.heading_true ? params_.declination_deg * kRadPerDeg : nan;
+    send(n2k::kPgnVesselHeading, n2k::kPriorityHeading,
+         n2k::encode_vessel_heading(sid, yaw, nan, variation, ref));
+  }
+}
+
+double Nmea2000Sender::next_output_due_s() const {
+  double due = HUGE_VAL;
+  for (const RateGate& g : gates_) due = std::fmin(due, rate_gate_next_due_s(g));
+  return due;
+}
+
+nlohmann::json Nmea2000Sender::stats_json() const {
+  nlohmann::json j = counters_json<Nmea2000SenderCounters>(counters_, kNmea2000SenderCounterFields);
+  link_.stats(&j);
+  return j;
+}
+
+}  // namespace att::io
