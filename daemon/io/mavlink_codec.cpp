@@ -136,4 +136,12 @@ std::size_t pack(const HighresImu& m, std::uint8_t* payload) {
   return w.n;  // 62 + 1
 }
 
+std::size_t pack(const Vibration& m, std::uint8_t* payload) {
+  Writer w{payload};
+  w.u64(m.time_usec);
+  for (float v : m.vibration_m_s2) w.f32(v);
+  for (std::uint32_t c : m.clipping) w.u32(c);
+  return w.n;  // 32
+}
+
 }  // namespace att::io::mavlink

@@ -113,12 +113,23 @@ struct HighresImu {
   std::uint8_t id = 0;
 };
 
+// VIBRATION (#241): vibration levels, m/s^2, and clipping counts per accelerometer
+// (clipping_0 the first; we have one).
+struct Vibration {
+  static constexpr std::uint32_t kId = 241;
+  static constexpr std::uint8_t kCrcExtra = 90;
+  std::uint64_t time_usec = 0;
+  std::array<float, 3> vibration_m_s2{};
+  std::array<std::uint32_t, 3> clipping{};
+};
+
 // Payload in wire order, full length (before truncation); returns its length.
 std::size_t pack(const Heartbeat& m, std::uint8_t* payload);
 std::size_t pack(const SysStatus& m, std::uint8_t* payload);
 std::size_t pack(const Attitude& m, std::uint8_t* payload);
 std::size_t pack(const AttitudeQuaternion& m, std::uint8_t* payload);
 std::size_t pack(const HighresImu& m, std::uint8_t* payload);
+std::size_t pack(const Vibration& m, std::uint8_t* payload);
 
 // One message as a complete frame in out (kMaxFrameBytes); returns the frame size.
 template <class M>

@@ -116,7 +116,7 @@ MavlinkSender::MavlinkSender(const MavlinkSenderParams& params, LogFn log, UdpSo
       ops_(ops ? ops : &linux_udp_socket_ops()),
       reopen_(params.retry_interval_s) {
   const double rates_hz[kGateCount] = {params.attitude_rate_hz, params.attitude_quaternion_rate_hz,
-                                       params.highres_imu_rate_hz};
+                                       params.highres_imu_rate_hz, params.vibration_rate_hz};
   for (std::size_t i = 0; i < kGateCount; ++i)
     gates_[i] = rates_hz[i] > 0.0 ? make_rate_gate(rates_hz[i]) : rate_gate_off();
   heartbeat_period_s_ = params.heartbeat_rate_hz > 0.0 ? 1.0 / params.heartbeat_rate_hz : 0.0;
@@ -262,6 +262,17 @@ void MavlinkSender::on_sample(const AttitudeSnapshot& snap) {
     m.fields_updated = mavlink::kImuXacc | mavlink::kImuYacc | mavlink::kImuZacc |
                        mavlink::kImuXgyro | mavlink::kImuYgyro | mavlink::kImuZgyro |
                        mavlink::kImuTemperature;
+    send(m);
+  }
+  if (rate_gate_pass(&gates_[kVibration], snap.seq, snap.t_s, snap.dt_s)) {
+    // The accel's vibration per chip axis (RMS is sign-blind: an axis-aligned mounting
+    // only permutes them); clipping_0: our one accelerometer's clipped samples, all axes.
+    mavlink::Vibration m;
+    m.time_usec = static_cast<std::uint64_t>(std::llround(snap.t_s * 1e6));
+    for (std::size_t i = 0; i < 3; ++i) {
+      m.vibration_m_s2[i] = static_cast<float>(snap.vib_accel_g[i] * kStandardGravity_m_s2);
+      m.clipping[0] += snap.clip_accel[i];
+    }
     send(m);
   }
 }

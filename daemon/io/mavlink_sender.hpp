@@ -40,6 +40,7 @@ struct MavlinkSenderParams {
   double attitude_rate_hz = 50.0;             // ATTITUDE, Hz, 0 = off
   double attitude_quaternion_rate_hz = 50.0;  // Hz, 0 = off
   double highres_imu_rate_hz = 50.0;          // Hz, 0 = off
+  double vibration_rate_hz = 1.0;  // VIBRATION, Hz, 0 = off (the metric changes once a second)
   double stale_after_s = 0.5;  // no sample for this long: HEARTBEAT CRITICAL, SYS_STATUS unhealthy
   double retry_interval_s = 1.0;  // s between socket attempts while down
   // A magnetometer is configured ([mag] driver): SYS_STATUS names it present and enabled,
@@ -129,7 +130,7 @@ class MavlinkSender final : public Output {
   bool stopped_ = false;
   ReopenTimer reopen_;
   std::uint8_t seq_ = 0;
-  enum Gate { kAttitude, kQuaternion, kImu, kGateCount };
+  enum Gate { kAttitude, kQuaternion, kImu, kVibration, kGateCount };
   std::array<RateGate, kGateCount> gates_{};
   double heartbeat_period_s_ = 0.0, sys_status_period_s_ = 0.0;  // 0 = off
   double next_heartbeat_s_ = 0.0, next_sys_status_s_ = 0.0;

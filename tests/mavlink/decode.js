@@ -39,6 +39,9 @@ const spec = [
               ygyro: -0.002, zgyro: 0.75, temperature: 36.53, fields_updated: 0x103f, id: 0 } },
   { msg: 'HIGHRES_IMU', id: 105, seq: 5, sysid: 7, compid: 200,
     fields: { time_usec: 5, xacc: 1, fields_updated: 1, id: 2 } },
+  { msg: 'VIBRATION', id: 241, seq: 6, sysid: 7, compid: 200,
+    fields: { time_usec: 1099511627781, vibration_x: 0.125, vibration_y: 3.5, vibration_z: 41.25,
+              clipping_0: 4000000001, clipping_1: 7, clipping_2: 0 } },
 ];
 // Sequence numbers wrap at 256.
 for (let i = 0; i < 8; i++)

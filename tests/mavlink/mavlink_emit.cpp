@@ -75,6 +75,15 @@ std::size_t encode_one(const json& j, std::uint8_t* out) {
     m.id = get<std::uint8_t>(f, "id", 0);
     return mav::encode(m, seq, from, out);
   }
+  if (msg == "VIBRATION") {
+    mav::Vibration m;
+    m.time_usec = get<std::uint64_t>(f, "time_usec", 0);
+    m.vibration_m_s2 = {get<float>(f, "vibration_x", 0), get<float>(f, "vibration_y", 0),
+                        get<float>(f, "vibration_z", 0)};
+    m.clipping = {get<std::uint32_t>(f, "clipping_0", 0), get<std::uint32_t>(f, "clipping_1", 0),
+                  get<std::uint32_t>(f, "clipping_2", 0)};
+    return mav::encode(m, seq, from, out);
+  }
   return 0;
 }
 

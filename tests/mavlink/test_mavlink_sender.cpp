@@ -40,6 +40,7 @@ struct FakeUdp final : io::UdpSocketOps {
 io::MavlinkSenderParams only_periodic() {
   io::MavlinkSenderParams p;
   p.attitude_rate_hz = p.attitude_quaternion_rate_hz = p.highres_imu_rate_hz = 0;
+  p.vibration_rate_hz = 0;
   return p;
 }
 
@@ -56,15 +57,17 @@ TEST(MavlinkSender, SampleGatedMessagesFollowTheirRatesOnSampleTime) {
   p.attitude_rate_hz = 50;
   p.attitude_quaternion_rate_hz = 10;
   p.highres_imu_rate_hz = 0;
+  p.vibration_rate_hz = 2;
   io::MavlinkSender s(p, {}, &udp);
   s.poll(0.0);
   for (int i = 0; i < 200; ++i)
     s.on_sample(sample(static_cast<std::uint64_t>(i + 1), 1.0 + 0.005 * i));
-  int att = 0, quat = 0, other = 0;
-  for (auto id : udp.msgids()) (id == 30 ? att : id == 31 ? quat : other)++;
-  // 1 s of a 200 Hz stream: 50 and 10 messages.
+  int att = 0, quat = 0, vib = 0, other = 0;
+  for (auto id : udp.msgids()) (id == 30 ? att : id == 31 ? quat : id == 241 ? vib : other)++;
+  // 1 s of a 200 Hz stream: 50, 10 and 2 messages.
   EXPECT_EQ(att, 50);
   EXPECT_EQ(quat, 10);
+  EXPECT_EQ(vib, 2);
   EXPECT_EQ(other, 0);
 }
 
@@ -129,7 +132,7 @@ TEST(MavlinkSender, AStaleTickSendsNoAttitudeAndHeartbeatIsCriticalFromTheStart)
   FakeUdp udp;
   io::MavlinkSenderParams p;
   p.attitude_rate_hz = 200;
-  p.attitude_quaternion_rate_hz = p.highres_imu_rate_hz = 0;
+  p.attitude_quaternion_rate_hz = p.highres_imu_rate_hz = p.vibration_rate_hz = 0;
   io::MavlinkSender s(p, {}, &udp);
   const std::uint32_t stale = att::kFlagSensorFault | att::kFlagStale | att::kFlagInitializing;
   for (int i = 0; i < 10; ++i)
