@@ -208,7 +208,10 @@ constexpr io::CounterField<PipelineCounters> kPipelineCounterFields[] = {
 };
 
 json pipeline_json(const LoopStats& s) {
-  return io::counters_json<PipelineCounters>(s.pipeline, kPipelineCounterFields);
+  json j = io::counters_json<PipelineCounters>(s.pipeline, kPipelineCounterFields);
+  // Samples within one LSB of full scale, per chip axis x, y, z, since start.
+  j["clip"] = {{"accel", s.vibration.accel_clip}, {"gyro", s.vibration.gyro_clip}};
+  return j;
 }
 
 // Sensor outages as the I/O thread logs them: one line when one begins (its cause) and

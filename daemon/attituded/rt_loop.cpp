@@ -187,6 +187,7 @@ void RtLoop::publish_stats() {
   copy_sensor_health();
   stats_.pipeline = pipeline_.counters();
   stats_.filter = pipeline_.status();
+  stats_.vibration = pipeline_.vibration();
   stats_.raw_ring_full = handoff_.stream.overruns();
   stats_pub_.write(stats_);
 }
@@ -323,11 +324,11 @@ void RtLoop::tick(double edge_t_s) {
     s.accel_g[u] = o.accel_body_g[i];
     s.raw_accel_g[u] = newest.accel_g[i];
     s.raw_gyro_dps[u] = newest.gyro_dps[i];
-    s.vib_accel_g[u] = o.vibration.accel_g[i];
-    s.vib_gyro_dps[u] = o.vibration.gyro_dps[i];
     s.lin_accel_body_g[u] = o.lin_accel.body_g[i];
     s.lin_accel_ned_g[u] = o.lin_accel.ned_g[i];
   }
+  s.vib_accel_g = o.vibration.accel_g;
+  s.vib_gyro_dps = o.vibration.gyro_dps;
   s.clip_accel = o.vibration.accel_clip;
   s.clip_gyro = o.vibration.gyro_clip;
   s.std_deg = {o.std.roll_deg, o.std.pitch_deg, o.std.yaw_deg};

@@ -79,21 +79,25 @@ std::string version_line() {
 
 std::string attitude_line(const AttitudeSnapshot& s) {
   const EulerDeg e = euler_deg(s);
-  return dump_line(ojson{{"class", "ATTITUDE"},
-                         {"t", s.t_s},
-                         {"time", iso8601_utc(s.wall_ns)},
-                         {"seq", s.seq},
-                         {"roll", e.roll},
-                         {"pitch", e.pitch},
-                         {"yaw", e.yaw},
-                         {"q", ojson::array({s.q_nb[0], s.q_nb[1], s.q_nb[2], s.q_nb[3]})},
-                         {"std", triple(s.std_deg)},
-                         {"rate", triple(s.rate_dps)},
-                         {"accel", triple(s.accel_g)},
-                         {"temp", s.temp_c},
-                         {"dt", s.dt_s},
-                         {"flags", ojson(flag_names(s.flags))},
-                         {"age", s.age_s}});
+  return dump_line(
+      ojson{{"class", "ATTITUDE"},
+            {"t", s.t_s},
+            {"time", iso8601_utc(s.wall_ns)},
+            {"seq", s.seq},
+            {"roll", e.roll},
+            {"pitch", e.pitch},
+            {"yaw", e.yaw},
+            {"q", ojson::array({s.q_nb[0], s.q_nb[1], s.q_nb[2], s.q_nb[3]})},
+            {"std", triple(s.std_deg)},
+            {"rate", triple(s.rate_dps)},
+            {"accel", triple(s.accel_g)},
+            {"lin_accel",
+             ojson{{"body", triple(s.lin_accel_body_g)}, {"ned", triple(s.lin_accel_ned_g)}}},
+            {"vib", ojson{{"accel", triple(s.vib_accel_g)}, {"gyro", triple(s.vib_gyro_dps)}}},
+            {"temp", s.temp_c},
+            {"dt", s.dt_s},
+            {"flags", ojson(flag_names(s.flags))},
+            {"age", s.age_s}});
 }
 
 std::string raw_line(const AttitudeSnapshot& s) {

@@ -47,8 +47,10 @@ void expect_sine_rms(double f_hz, double amplitude) {
   // Tolerance: one sample more or less in the window moves the mean of sin^2 by at most
   // 1/1000 of its value (0.05 % of the RMS); 0.2 % leaves margin.
   for (int i = 0; i < 3; ++i) {
-    EXPECT_NEAR(v.status().accel_g[i], want, 2e-3 * want) << "accel axis " << i;
-    EXPECT_NEAR(v.status().gyro_dps[i], 10.0 * want, 2e-2 * want) << "gyro axis " << i;
+    EXPECT_NEAR(v.status().accel_g[static_cast<std::size_t>(i)], want, 2e-3 * want)
+        << "accel axis " << i;
+    EXPECT_NEAR(v.status().gyro_dps[static_cast<std::size_t>(i)], 10.0 * want, 2e-2 * want)
+        << "gyro axis " << i;
   }
 }
 
@@ -69,8 +71,10 @@ TEST(Vibration, StillSensorReadsZeroWhateverItsOffsets) {
     s.gyro_dps = Vec3(1.5, -0.7, 0.2);
     v.step(s);
   }
-  EXPECT_LT(v.status().accel_g.maxCoeff(), 1e-12);
-  EXPECT_LT(v.status().gyro_dps.maxCoeff(), 1e-12);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_LT(v.status().accel_g[i], 1e-12);
+    EXPECT_LT(v.status().gyro_dps[i], 1e-12);
+  }
 }
 
 // GIVEN the MPU-6050's 8 g and 2000 deg/s LSBs (4096 LSB/g, 16.4 LSB/(deg/s)), WHEN

@@ -41,8 +41,11 @@ void Vibration::step(const ImuSample& chip) {
   prev_t_s_ = chip.t_s;
   // A sample at or past the window's end closes it and opens the next.
   if (chip.t_s - window_start_s_ >= params_.window_s && window_n_ > 0) {
-    status_.accel_g = (accel_sq_ / window_n_).cwiseSqrt();
-    status_.gyro_dps = (gyro_sq_ / window_n_).cwiseSqrt();
+    for (int i = 0; i < 3; ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      status_.accel_g[u] = std::sqrt(accel_sq_[i] / window_n_);
+      status_.gyro_dps[u] = std::sqrt(gyro_sq_[i] / window_n_);
+    }
     accel_sq_.setZero();
     gyro_sq_.setZero();
     window_n_ = 0;

@@ -79,6 +79,7 @@ class Pipeline {
   const PipelineCounters& counters() const { return counters_; }
   const PipelineParams& params() const { return params_; }
   const Filter& filter() const { return filter_; }
+  const VibrationStatus& vibration() const { return vibration_.status(); }
   // Allocation-free, for the real-time loop.
   PipelineStatus status() const;
   // Chip temperature of the last sample stepped, degC (NaN before the first).

@@ -38,9 +38,10 @@ struct VibrationParams {
   ClipLevels clip;
 };
 
+// Plain data (std::array, not Eigen): the loop publishes it through a SeqLock.
 struct VibrationStatus {
-  Vec3 accel_g = Vec3::Zero();                // RMS of the high-passed accel, last full window, g
-  Vec3 gyro_dps = Vec3::Zero();               // ... of the gyro, deg/s
+  std::array<double, 3> accel_g{};            // RMS of the high-passed accel, last full window, g
+  std::array<double, 3> gyro_dps{};           // ... of the gyro, deg/s
   std::array<std::uint32_t, 3> accel_clip{};  // clipped samples per chip axis (x, y, z)
   std::array<std::uint32_t, 3> gyro_clip{};
 };
