@@ -105,6 +105,13 @@ J1939SocketOps& linux_j1939_socket_ops() {
   return ops;
 }
 
+std::string j1939_start_line(std::string_view prefix, const J1939LinkParams& params) {
+  char line[96];
+  std::snprintf(line, sizeof line, ": on %s, preferred address %u, NAME %s",
+                params.interface.c_str(), params.address, hex_name(params.name).c_str());
+  return std::string(prefix) + line;
+}
+
 J1939Link::J1939Link(std::string_view prefix, const J1939LinkParams& params, LogFn log,
                      J1939SocketOps* ops, J1939LinkCounters* counters)
     : prefix_(prefix),

@@ -74,6 +74,10 @@ struct J1939LinkParams {
   double retry_interval_s = 1.0;
 };
 
+// The start-up line of an output on the link: "<prefix>: on can0, preferred address 226,
+// NAME 0123456789ABCDEF".
+std::string j1939_start_line(std::string_view prefix, const J1939LinkParams& params);
+
 class J1939Link {
  public:
   // A Request (PGN 59904) for `pgn`, other than Address Claimed, from `sa`: true when

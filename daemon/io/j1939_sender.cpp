@@ -138,13 +138,7 @@ J1939SenderParams parse_j1939_section(TomlSection& s) {
 
 std::unique_ptr<Output> make_j1939_sender(const J1939SenderParams& params, const OutputEnv& env,
                                           std::string*) {
-  if (env.info) {
-    char line[128];
-    std::snprintf(line, sizeof line, "j1939: on %s, preferred address %u, NAME %016llX",
-                  params.interface.c_str(), params.address,
-                  static_cast<unsigned long long>(j1939::pack_name(params.name)));
-    env.info(line);
-  }
+  if (env.info) env.info(j1939_start_line("j1939", link_params(params)));
   return std::make_unique<J1939Sender>(params, env.log);
 }
 

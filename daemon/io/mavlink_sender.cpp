@@ -296,6 +296,7 @@ MavlinkSenderParams parse_mavlink_section(TomlSection& s) {
   s.get_double("attitude_rate_hz", 0, 1000, &m.attitude_rate_hz);
   s.get_double("attitude_quaternion_rate_hz", 0, 1000, &m.attitude_quaternion_rate_hz);
   s.get_double("highres_imu_rate_hz", 0, 1000, &m.highres_imu_rate_hz);
+  s.get_double("vibration_rate_hz", 0, 1000, &m.vibration_rate_hz);
   return m;
 }
 

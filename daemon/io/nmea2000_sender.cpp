@@ -5,6 +5,7 @@
 
 #include "flag_names.hpp"
 #include "json_encode.hpp"
+#include "toml_reader.hpp"
 
 namespace att::io {
 namespace {
@@ -106,6 +107,33 @@ double Nmea2000Sender::next_output_due_s() const {
   double due = HUGE_VAL;
   for (const RateGate& g : gates_) due = std::fmin(due, rate_gate_next_due_s(g));
   return due;
+}
+
+Nmea2000SenderParams parse_nmea2000_section(TomlSection& s) {
+  Nmea2000SenderParams p;
+  read_interface(s, &p.interface);
+  // 252..255 are not for devices (254 null, 255 global).
+  get_int_as(s, "address", 0, 251, &p.address);
+  // Device instance: lower 3 bits (ECU instance), upper 5 (function instance).
+  int instance = 0;
+  if (get_int_as(s, "instance", 0, 255, &instance)) {
+    p.name.ecu_instance = static_cast<std::uint8_t>(instance & 7);
+    p.name.function_instance = static_cast<std::uint8_t>(instance >> 3);
+  }
+  TomlSection name = s.sub("name");
+  get_int_as(name, "identity_number", 0, (1 << 21) - 1, &p.name.identity_number);
+  get_int_as(name, "manufacturer_code", 0, (1 << 11) - 1, &p.name.manufacturer_code);
+  name.finish();
+  s.get_double("attitude_rate_hz", 0, 100, &p.attitude_rate_hz);
+  s.get_double("rate_of_turn_rate_hz", 0, 100, &p.rate_of_turn_rate_hz);
+  s.get_double("heading_rate_hz", 0, 100, &p.heading_rate_hz);
+  return p;
+}
+
+std::unique_ptr<Output> make_nmea2000_sender(const Nmea2000SenderParams& params,
+                                             const OutputEnv& env, std::string*) {
+  if (env.info) env.info(j1939_start_line("nmea2000", link_params(params)));
+  return std::make_unique<Nmea2000Sender>(params, env.log);  // opens and claims at its first poll
 }
 
 nlohmann::json Nmea2000Sender::stats_json() const {

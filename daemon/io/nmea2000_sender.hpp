@@ -42,9 +42,9 @@ struct Nmea2000SenderParams {
   double rate_of_turn_rate_hz = 10.0;  // PGN 127251, Hz, 0 = off
   double heading_rate_hz = 10.0;       // PGN 127250, Hz, 0 = off (sent only when referenced)
   double heartbeat_interval_s = 60.0;  // PGN 126993, s
-  // Yaw is referenced to true north when the heading step adds a declination
-  // ([filter.heading] declination_deg): 127250 then says "true" with that variation, else
-  // "magnetic" with variation not available.
+  // 127250's reference: "magnetic", variation not available (the default), or "true"
+  // with the declination as variation. Not a key yet: the output does not see
+  // [filter.heading] declination_deg.
   bool heading_true = false;
   double declination_deg = 0.0;
   n2k::ProductInformation product;
@@ -109,5 +109,16 @@ class Nmea2000Sender final : public Output {
   double next_heartbeat_s_ = -HUGE_VAL;
   bool fault_ = false;  // the last sample's sensor fault, for the heartbeat
 };
+
+// [nmea2000] in the output registry: interface, address, instance, name.identity_number,
+// name.manufacturer_code, attitude_rate_hz, rate_of_turn_rate_hz, heading_rate_hz.
+Nmea2000SenderParams parse_nmea2000_section(TomlSection& section);
+std::unique_ptr<Output> make_nmea2000_sender(const Nmea2000SenderParams& params,
+                                             const OutputEnv& env, std::string* error);
+inline constexpr OutputEntry kNmea2000Output = {
+    "nmea2000", false, [](TomlSection& s) { return std::any(parse_nmea2000_section(s)); },
+    [](const SectionConfigs& c, const OutputEnv& env, std::string* error) {
+      return make_nmea2000_sender(c.get<Nmea2000SenderParams>("nmea2000"), env, error);
+    }};
 
 }  // namespace att::io

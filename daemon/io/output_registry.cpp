@@ -6,6 +6,7 @@
 #include "can_sender.hpp"
 #include "j1939_sender.hpp"
 #include "mavlink_sender.hpp"
+#include "nmea2000_sender.hpp"
 #include "socket_server.hpp"
 
 namespace att::io {
@@ -13,10 +14,7 @@ namespace {
 
 // One row per output.
 constexpr OutputEntry kOutputs[] = {
-    kCanOutput,
-    kSocketOutput,
-    kMavlinkOutput,
-    kJ1939Output,
+    kCanOutput, kSocketOutput, kMavlinkOutput, kJ1939Output, kNmea2000Output,
 };
 
 }  // namespace

@@ -676,6 +676,11 @@ as MAVLink's own.
 *highres_imu_rate_hz* = 50.0
 	HIGHRES_IMU (#105) per second; 0: off.
 
+*vibration_rate_hz* = 1.0
+	VIBRATION (#241) per second: the accel's vibration metric per axis (m/s², the RMS
+	over 1 s after a 10 Hz high-pass) and clipping_0, the accelerometer's samples within
+	one LSB of full scale; 0: off.
+
 ## [j1939]
 
 J1939 through the kernel's J1939 stack (module can-j1939, Linux 5.4 or later; see
@@ -735,6 +740,45 @@ The 64-bit NAME of J1939-81, field by field; the numerically lower NAME has prio
 
 *arbitrary_address_capable* = true
 	Bit 63: may move to 128..247 when it loses its address.
+
+## [nmea2000]
+
+NMEA 2000 through the kernel's J1939 stack (module can-j1939; see
+_/usr/share/doc/attituded/nmea2000.md_), as an "Ownship Attitude" device (device class
+60 Navigation, function 140, industry group 4 marine): Attitude (PGN 127257), Rate of
+Turn (127251, the heading's rate), Vessel Heading (127250, magnetic, only while a
+magnetometer references yaw), Heartbeat (126993, every 60 s), and Product Information
+(126996) on request. Yaw is sent as not available while unreferenced, every field while
+the sample is stale. The socket set-up and address claim are those of [j1939].
+
+*enabled* = false
+	Send NMEA 2000.
+
+*interface* = "can0"
+	The CAN interface (1-15 characters).
+
+*address* = 227
+	Preferred source address, 0 to 251 (227 = 0xE3), claimed as for [j1939].
+
+*instance* = 0
+	Device instance, 0 to 255: its lower 3 bits and upper 5 bits in the NAME.
+
+*attitude_rate_hz* = 10.0
+	Attitude (PGN 127257) per second; 0: off.
+
+*rate_of_turn_rate_hz* = 10.0
+	Rate of Turn (PGN 127251) per second; 0: off.
+
+*heading_rate_hz* = 10.0
+	Vessel Heading (PGN 127250) per second while yaw is referenced; 0: off.
+
+## [nmea2000.name]
+
+*identity_number* = 0
+	21 bits; unique per unit of a manufacturer.
+
+*manufacturer_code* = 0
+	11 bits, assigned by NMEA; 0: none.
 
 # EXAMPLE
 

@@ -110,7 +110,13 @@ io::AttitudeSnapshot snapshot(std::uint64_t seq, const SensorBatch& batch, const
     s.accel_g[u] = o.accel_body_g[i];
     s.raw_accel_g[u] = newest.accel_g[i];
     s.raw_gyro_dps[u] = newest.gyro_dps[i];
+    s.lin_accel_body_g[u] = o.lin_accel.body_g[i];
+    s.lin_accel_ned_g[u] = o.lin_accel.ned_g[i];
   }
+  s.vib_accel_g = o.vibration.accel_g;
+  s.vib_gyro_dps = o.vibration.gyro_dps;
+  s.clip_accel = o.vibration.accel_clip;
+  s.clip_gyro = o.vibration.gyro_clip;
   s.std_deg = {o.std.roll_deg, o.std.pitch_deg, o.std.yaw_deg};
   s.temp_c = newest.temp_c;
   s.dt_s = o.att.dt_s;
