@@ -184,6 +184,7 @@ void RtLoop::publish_stats() {
   copy_sensor_health();
   stats_.pipeline = pipeline_.counters();
   stats_.filter = pipeline_.status();
+  stats_.vibration = pipeline_.vibration();
   stats_.raw_ring_full = handoff_.stream.overruns();
   stats_pub_.write(stats_);
 }
@@ -319,6 +320,12 @@ void RtLoop::tick(double edge_t_s) {
   s.accel_g = to_array(o.accel_body_g);
   s.raw_accel_g = to_array(newest.accel_g);
   s.raw_gyro_dps = to_array(newest.gyro_dps);
+  s.lin_accel_body_g = to_array(o.lin_accel.body_g);
+  s.lin_accel_ned_g = to_array(o.lin_accel.ned_g);
+  s.vib_accel_g = o.vibration.accel_g;
+  s.vib_gyro_dps = o.vibration.gyro_dps;
+  s.clip_accel = o.vibration.accel_clip;
+  s.clip_gyro = o.vibration.gyro_clip;
   s.std_deg = {o.std.roll_deg, o.std.pitch_deg, o.std.yaw_deg};
   s.raw_mag = mag_.driver != nullptr && field_new_;
   if (s.raw_mag) s.raw_mag_uT = stats_.mag_field_uT;

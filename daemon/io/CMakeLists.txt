@@ -19,7 +19,10 @@ add_library(att_io STATIC
   mavlink_codec.cpp
   mavlink_sender.cpp
   j1939_codec.cpp
+  j1939_link.cpp
   j1939_sender.cpp
+  nmea2000_codec.cpp
+  nmea2000_sender.cpp
   ros2_frames.cpp
   ros2_sender.cpp
   command.cpp

@@ -6,6 +6,7 @@
 #include "can_sender.hpp"
 #include "j1939_sender.hpp"
 #include "mavlink_sender.hpp"
+#include "nmea2000_sender.hpp"
 #include "ros2_sender.hpp"
 #include "socket_server.hpp"
 
@@ -19,6 +20,7 @@ constexpr OutputEntry kOutputs[] = {
     kMavlinkOutput,
     kJ1939Output,
     kRos2Output,
+    kNmea2000Output,
 };
 
 }  // namespace

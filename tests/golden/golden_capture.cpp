@@ -108,6 +108,12 @@ io::AttitudeSnapshot snapshot(std::uint64_t seq, const SensorBatch& batch, const
   s.accel_g = to_array(o.accel_body_g);
   s.raw_accel_g = to_array(newest.accel_g);
   s.raw_gyro_dps = to_array(newest.gyro_dps);
+  s.lin_accel_body_g = to_array(o.lin_accel.body_g);
+  s.lin_accel_ned_g = to_array(o.lin_accel.ned_g);
+  s.vib_accel_g = o.vibration.accel_g;
+  s.vib_gyro_dps = o.vibration.gyro_dps;
+  s.clip_accel = o.vibration.accel_clip;
+  s.clip_gyro = o.vibration.gyro_clip;
   s.std_deg = {o.std.roll_deg, o.std.pitch_deg, o.std.yaw_deg};
   s.temp_c = newest.temp_c;
   s.dt_s = o.att.dt_s;
