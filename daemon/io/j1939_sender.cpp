@@ -4,14 +4,13 @@
 #include <cmath>
 #include <ctime>
 
+#include "attitude/units.hpp"
 #include "flag_names.hpp"
 #include "json_encode.hpp"
 #include "toml_reader.hpp"
 
 namespace att::io {
 namespace {
-
-constexpr double kStandardGravity_m_s2 = 9.80665;  // g0, to turn g into m/s^2
 
 double monotonic_s() {
   timespec ts{};
@@ -84,9 +83,9 @@ void J1939Sender::on_sample(const AttitudeSnapshot& snap) {
       send_pgn(j1939::kPgnAngularRate, j1939::encode_angular_rate(m));
     } else {
       j1939::Acceleration m;  // specific force along y (right), x (forward), z (down)
-      m.lateral_m_s2 = snap.accel_g[1] * kStandardGravity_m_s2;
-      m.longitudinal_m_s2 = snap.accel_g[0] * kStandardGravity_m_s2;
-      m.vertical_m_s2 = snap.accel_g[2] * kStandardGravity_m_s2;
+      m.lateral_m_s2 = snap.accel_g[1] * kStandardGravity;
+      m.longitudinal_m_s2 = snap.accel_g[0] * kStandardGravity;
+      m.vertical_m_s2 = snap.accel_g[2] * kStandardGravity;
       m.merit = sensor_merit;
       m.latency_ms = latency_ms;
       send_pgn(j1939::kPgnAcceleration, j1939::encode_acceleration(m));

@@ -14,6 +14,7 @@
 #include <cstring>
 
 #include "attitude/rotation.hpp"
+#include "attitude/units.hpp"
 #include "flag_names.hpp"
 #include "ifname.hpp"
 #include "json_encode.hpp"
@@ -325,7 +326,7 @@ void MavlinkSender::on_sample(const AttitudeSnapshot& snap) {
     mavlink::Vibration m;
     m.time_usec = static_cast<std::uint64_t>(std::llround(snap.t_s * 1e6));
     for (std::size_t i = 0; i < 3; ++i) {
-      m.vibration_m_s2[i] = static_cast<float>(snap.vib_accel_g[i] * kStandardGravity_m_s2);
+      m.vibration_m_s2[i] = static_cast<float>(snap.vib_accel_g[i] * kStandardGravity);
       m.clipping[0] += snap.clip_accel[i];
     }
     send(m);

@@ -7,6 +7,7 @@
 #include <ctime>
 #include <vector>
 
+#include "attitude/units.hpp"
 #include "drivers/sensor_flags.hpp"
 #include "json_encode.hpp"
 #include "ros2_frames.hpp"
@@ -17,8 +18,7 @@ namespace att::io {
 namespace {
 
 constexpr double kRadPerDeg = M_PI / 180.0;
-constexpr double kStandardGravity_m_s2 = 9.80665;  // g0, to turn g into m/s^2
-constexpr int kHistoryDepth = 5;                   // rclcpp's sensor-data and default depth
+constexpr int kHistoryDepth = 5;  // rclcpp's sensor-data and default depth
 
 std::int64_t wall_now_ns() {
   timespec ts{};
@@ -159,7 +159,7 @@ void Ros2Sender::on_sample(const AttitudeSnapshot& snap) {
                                         std::pow(params_.noise.gyro_bias_dps, 2)) *
                               kRadPerDeg;
     const double accel_m_s2 =
-        params_.noise.accel_noise_g_rthz / std::sqrt(snap.dt_s) * kStandardGravity_m_s2;
+        params_.noise.accel_noise_g_rthz / std::sqrt(snap.dt_s) * kStandardGravity;
     gyro_cov_ = ros2::diagonal_covariance({gyro_rad_s, gyro_rad_s, gyro_rad_s});
     accel_cov_ = ros2::diagonal_covariance({accel_m_s2, accel_m_s2, accel_m_s2});
   }
@@ -172,8 +172,8 @@ void Ros2Sender::on_sample(const AttitudeSnapshot& snap) {
   const std::array<double, 3> w = ros2::frd_to_flu(snap.rate_dps);
   const std::array<double, 3> f = ros2::frd_to_flu(snap.accel_g);
   m.angular_velocity = {w[0] * kRadPerDeg, w[1] * kRadPerDeg, w[2] * kRadPerDeg};
-  m.linear_acceleration = {f[0] * kStandardGravity_m_s2, f[1] * kStandardGravity_m_s2,
-                           f[2] * kStandardGravity_m_s2};
+  m.linear_acceleration = {f[0] * kStandardGravity, f[1] * kStandardGravity,
+                           f[2] * kStandardGravity};
   for (std::size_t i = 0; i < 9; ++i) {
     m.orientation_covariance[i] = oc[i];
     m.angular_velocity_covariance[i] = gyro_cov_[i];

@@ -13,13 +13,12 @@
 #include <cstring>
 #include <numbers>
 
+#include "attitude/units.hpp"
 #include "drivers/bus.hpp"
 
 namespace att::iio {
 namespace {
 
-constexpr double kStandardGravity_m_s2 = 9.80665;  // g0: m/s^2 per g
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 constexpr int kMaxDeviceNumber = 64;  // iio:device0..63 are looked at by name
 
 // Per slot: the ABI's channel name (in_<name>_raw, scan_elements/in_<name>_en) and the
@@ -495,7 +494,7 @@ void IioImu::to_sample(const std::array<double, 7>& counts, double t_s, ImuSampl
   };
   Vec3 a(value(0), value(1), value(2));
   Vec3 w(value(3), value(4), value(5));
-  a /= kStandardGravity_m_s2;
+  a /= kStandardGravity;
   w *= kDegPerRad;
   auto rotate = [](const std::array<double, 9>& m, const Vec3& v) {
     return Vec3(m[0] * v.x() + m[1] * v.y() + m[2] * v.z(),
