@@ -14,3 +14,8 @@ target_link_libraries(ramp_gen PRIVATE att_drivers att_config att_calib att_core
 # fifo_vibration: attitude error under vibration, polled against FIFO (docs/performance.md).
 add_executable(fifo_vibration fifo_vibration.cpp)
 target_link_libraries(fifo_vibration PRIVATE att_drivers att_core att_warnings)
+
+# field_day: yaw and tilt RMS over a synthetic warming day, per calibration configuration
+# (docs/performance.md, "Gyro drift in the field").
+add_executable(field_day field_day.cpp)
+target_link_libraries(field_day PRIVATE att_core att_warnings)

@@ -170,6 +170,14 @@ void read_filter(TomlSection s, FilterParams* f) {
   s.get_double("bias_max_dps", 0.0, 100.0, &f->bias_max_dps);
   s.get_double("rest_filter_tau_s", 0.001, 100.0, &f->rest_filter_tau_s);
   s.get_double("motion_bias_tau_s", 0.0, 1e6, &f->motion_bias_tau_s);
+  // The rest-bias prior (bias_prior.hpp); its model fields come from [tempcal].
+  BiasPriorParams* bp = &f->bias_prior;
+  s.get_double("bias_prior_dps", 0.001, 100.0, &bp->spread_dps);
+  s.get_double("bias_temp_dps_per_c", 0.0, 10.0, &bp->temp_dps_per_c);
+  s.get_double("bias_walk_dps_per_sqrt_s", 0.0, 10.0, &bp->walk_dps_per_sqrt_s);
+  s.get_double("bias_model_dps", 0.0, 100.0, &bp->model_dps);
+  s.get_double("bias_noise_dps", 0.0, 10.0, &bp->noise_dps);
+  s.get_double("rest_gate_sigma", 0.0, 100.0, &bp->gate_sigma);
   // The magnetometer's heading step (used when [mag] gives a field).
   HeadingParams* h = &f->heading;
   s.get_double("mag_tau_s", 0.0, 1e4, &h->tau_s);

@@ -26,6 +26,8 @@ void read_axis(TomlSection s, std::optional<AxisTempcal>* out) {
   AxisTempcal a;
   const bool has_min = s.get_double("t_min", -60.0, 150.0, &a.t_min_c);
   const bool has_max = s.get_double("t_max", -60.0, 150.0, &a.t_max_c);
+  // The fit's RMS residual, optional: the rest-bias prior's spread (bias_prior.hpp).
+  s.get_double("residual_dps", 0.0, 20.0, &a.residual_dps);
   s.finish();
   if (!pn) {
     if (has_min || has_max) s.error(nullptr, "poly", "missing (t_min/t_max given without poly)");
@@ -386,6 +388,11 @@ std::string format_tempcal(const Tempcal& cal, const std::string& comment) {
     o << "   # c0, c1, ... in deg/s, T in degC\n";
     o << "t_min = " << std::fixed << std::setprecision(3) << a.t_min_c << "\n";
     o << "t_max = " << a.t_max_c << "\n" << std::defaultfloat << std::setprecision(10);
+    if (a.residual_dps > 0.0) {
+      o << "residual_dps = ";
+      format_number(o, a.residual_dps);
+      o << "   # RMS residual of the fit, deg/s\n";
+    }
   }
   if (cal.accel) {
     const AccelCal& c = *cal.accel;

@@ -68,7 +68,8 @@ nlohmann::json filter_status_json(const PipelineStatus& s) {
           {"temp_c", std::isfinite(s.temp_c) ? nlohmann::json(s.temp_c) : nlohmann::json()},
           {"residual_bias_dps", arr(s.residual_bias_dps)},
           {"tempcal_dps", arr(s.tempcal_dps)},
-          {"drift_dps", arr(s.drift_dps)}};
+          {"drift_dps", arr(s.drift_dps)},
+          {"rest_rejected", s.rest_rejected}};
 }
 
 std::string version_line() {

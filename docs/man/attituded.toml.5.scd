@@ -430,6 +430,45 @@ of the *[sensor.sim]* scenario through *[sensor]* *rotation* and *[mag]* *rotati
 	Slow residual bias estimation during motion, s; 0: off. Held for the first
 	*tau_s* after start.
 
+The residual bias's prior. A rotation about gravity leaves the accelerometer
+unchanged, so a slow turn (under *rest_gyro_dps*) passes the rest test; only what
+the bias can be tells them apart. The residual bias (after the tempcal) is 0 within
+a spread: the tempcal's inside its range (*bias_model_dps* and the file's
+*residual_dps*, plus *bias_temp_dps_per_c* per °C outside the range) when every chip
+axis has one, else *bias_prior_dps*. The estimate's own spread starts there, shrinks
+with each rest sample (the first rest is taken up to four times faster than
+*bias_tau_s*, a running mean), and grows again with the time since the last rest
+(*bias_walk_dps_per_sqrt_s*) and, without a tempcal, with the temperature change
+since it (*bias_temp_dps_per_c*), never past the prior's. A rest whose low-passed
+rate, or a rest sample whose rate, lies more than *rest_gate_sigma* times
+√(spread² + *bias_noise_dps*²) from the estimate on any axis is not taken (a
+rejected rest counts once in STATS *filter.rest_rejected*), and the estimate is held
+within *rest_gate_sigma* prior sigma of 0. Defaults from the MPU-6050 datasheet
+(PS-MPU-6000A-00 rev 3.4, table 6.1). On a synthetic warming day with slow-ended
+turns this takes the yaw RMS from 101° to 0.96° with an oven tempcal, and from 103°
+to 1.7° without one (docs/performance.md, "Gyro drift in the field").
+
+*bias_prior_dps* = 20.0
+	1σ of the bias without a tempcal, °/s: the initial ZRO tolerance.
+
+*bias_temp_dps_per_c* = 0.16
+	Growth of the spread per °C without a tempcal, and per °C outside its range
+	with one, °/s/°C: the ZRO variation, ±20 °/s over −40..85 °C.
+
+*bias_walk_dps_per_sqrt_s* = 0.01
+	Growth of the spread with the time since the last rest, °/s/√s.
+
+*bias_model_dps* = 0.2
+	1σ of a tempcal inside its range beside its fit residual, °/s: the unit's
+	turn-on repeatability and what the fit misses.
+
+*bias_noise_dps* = 0.05
+	Rate noise of one gyro sample, °/s (total RMS noise at DLPF 100 Hz): the gate's
+	floor and a rest sample's measurement noise.
+
+*rest_gate_sigma* = 3.0
+	The gate, in σ; 0: every rest is taken (the behaviour without a prior).
+
 The magnetometer's heading step, used when *[mag]* gives a field. It corrects the
 heading only, never the tilt: the field is brought into the earth frame of the
 estimate, and the turn about the vertical that puts its horizontal part at the
@@ -504,6 +543,7 @@ gyro-only and flagged yaw_unreferenced.
 poly = [0.177127, -0.0029455]      # c0, c1, ... (up to c3), °/s, T in °C
 t_min = 16.0                       # calibrated range, °C
 t_max = 71.0
+residual_dps = 0.004                # optional: the fit's RMS residual, °/s (fit writes it)
 
 [accel]                            # chip frame, g
 offset = [0.031, -0.042, 0.012]    # zero-g offset per axis, g

@@ -121,12 +121,36 @@ void ComplementaryFilter::update_rest_bias(const Vec3& accel_g, double dt_s,
   s.rest_acc_lp_g += c.rest_lp_gain * (accel_g - s.rest_acc_lp_g);
   const bool still = s.rest_gyro_still && (accel_g - s.rest_acc_lp_g).norm() < params_.rest_accel_g;
   s.rest_time_s = still ? s.rest_time_s + dt_s : 0.0;
-  s.at_rest = s.rest_time_s >= params_.rest_time_s;
-  if (s.at_rest) {
-    // At rest the gyro reads its bias plus noise.
-    s.bias_dps = clamp_abs(s.bias_dps + c.rest_bias_gain * (s.gyro_last_dps - s.bias_dps),
-                           params_.bias_max_dps);
-  }
+  const bool rest = s.rest_time_s >= params_.rest_time_s;
+  take_rest_sample(rest, dt_s, c);
+}
+
+void ComplementaryFilter::take_rest_sample(bool rest, double dt_s,
+                                           const ComplementaryCoefficients& c) {
+  ComplementaryState& s = state_;
+  const BiasPriorParams& p = params_.bias_prior;
+  BiasPriorState& u = s.bias_prior;
+  if (u.var_rest.x() >= 0.0) u.since_rest_s += dt_s;
+  Vec3 var = bias_estimate_var(p, u, s.temp_c);
+  // The rest's mean rate (the detector's low-pass) must be a bias the prior allows.
+  const bool plausible = rest && bias_rest_plausible(p, s.rest_gyro_lp_dps, s.bias_dps, var);
+  if (rest && !plausible && !s.rest_rejecting) ++s.rest_rejected;
+  s.rest_rejecting = rest && !plausible;
+  s.at_rest = plausible;
+  // At rest the gyro reads its bias plus noise; a sample the prior rules out (the first
+  // of a turn, before the low-pass sees it) is not taken.
+  if (!s.at_rest || !bias_rest_plausible(p, s.gyro_last_dps, s.bias_dps, var)) return;
+  const Vec3 g = bias_rest_gain(p, c.rest_bias_gain, &var);
+  s.bias_dps = clamp_to_prior(s.bias_dps + g.cwiseProduct(s.gyro_last_dps - s.bias_dps));
+  u.var_rest = var;
+  u.since_rest_s = 0.0;
+  u.temp_rest_c = s.temp_c;
+}
+
+Vec3 ComplementaryFilter::clamp_to_prior(const Vec3& bias_dps) const {
+  const double limit =
+      std::fmin(params_.bias_max_dps, bias_prior_limit_dps(params_.bias_prior, state_.temp_c));
+  return clamp_abs(bias_dps, limit);
 }
 
 void ComplementaryFilter::update_motion_bias(const Eigen::Quaterniond& q_corr, double dt_s,
@@ -142,7 +166,7 @@ void ComplementaryFilter::update_motion_bias(const Eigen::Quaterniond& q_corr, d
       (q_corr.w() < 0.0 ? -v : v).normalized() * (angle / dt_s * kDegPerRad);
   const Eigen::Quaterniond q_nb = s.q_delta * s.q_gyro;
   const Vec3 e_b = -(q_nb.conjugate() * rate_corr_n_dps);
-  s.bias_dps = clamp_abs(s.bias_dps + c.motion_bias_gain * e_b, params_.bias_max_dps);
+  s.bias_dps = clamp_to_prior(s.bias_dps + c.motion_bias_gain * e_b);
 }
 
 Vec3 ComplementaryFilter::lowpass(const Vec3& acc_i, const ComplementaryCoefficients& c) {

@@ -139,6 +139,7 @@ FilterOutput Filter::step_paper(const ImuSample& body, double dt) {
 }
 
 FilterOutput Filter::step_complementary(const ImuSample& body, double dt) {
+  complementary_.set_temperature(body.temp_c);
   complementary_.update_gyro(body.gyro_dps, dt);
   complementary_.update_acc(body.accel_g, dt);
   const ComplementaryState& c = complementary_.state();

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "attitude/pipeline.hpp"
 
+#include <algorithm>
 #include <utility>
 
 namespace att {
@@ -16,14 +17,35 @@ double lowpass_tau_s(const FilterParams& p, double dt_s) {
   return p.k && dt_s > 0.0 ? dt_s * (1.0 - *p.k) / *p.k : p.tau_s;
 }
 
+// The bias prior's description of the gyro tempcal (bias_prior.hpp): a model only when
+// every chip axis has one (an axis without one keeps the datasheet's spread for all),
+// its range the narrowest, its residual the largest.
+void describe_bias_model(PipelineParams* p) {
+  BiasPriorParams& b = p->filter.bias_prior;
+  const auto& g = p->tempcal.gyro;
+  b.model = g[0] && g[1] && g[2];
+  if (!b.model) return;
+  b.model_t_min_c = std::max({g[0]->t_min_c, g[1]->t_min_c, g[2]->t_min_c});
+  b.model_t_max_c = std::min({g[0]->t_max_c, g[1]->t_max_c, g[2]->t_max_c});
+  b.model_residual_dps = std::max({g[0]->residual_dps, g[1]->residual_dps, g[2]->residual_dps});
+}
+
+PipelineParams with_bias_model(PipelineParams p) {
+  describe_bias_model(&p);
+  return p;
+}
+
 }  // namespace
 
 Pipeline::Pipeline(const PipelineParams& params)
-    : params_(params), filter_(params.filter), uncertainty_(params.uncertainty) {}
+    : params_(with_bias_model(params)),
+      filter_(params_.filter),
+      uncertainty_(params_.uncertainty) {}
 
 void Pipeline::swap_params(PipelineParams& params) {
   const Vec3 before = tempcal_correction_body_dps(params_, last_temp_c_);
   std::swap(params_, params);
+  describe_bias_model(&params_);
   filter_.set_params(params_.filter);
   uncertainty_.set_params(params_.uncertainty);
   filter_.shift_gyro(before - tempcal_correction_body_dps(params_, last_temp_c_));
@@ -38,6 +60,7 @@ PipelineStatus Pipeline::status() const {
   st.k = f.k.value_or(0.0);
   st.at_rest = (filter_.last().flags & kFlagAtRest) != 0;
   st.temp_c = last_temp_c_;
+  st.rest_rejected = filter_.complementary().state().rest_rejected;
   const Vec3 bias = filter_.last().bias_dps;
   const Vec3 tempcal = tempcal_correction_body_dps(params_, last_temp_c_);
   for (int i = 0; i < 3; ++i) {

@@ -328,7 +328,8 @@ std::optional<AccelDriftFit> Calibrator::fit_accel_drift(std::string* why) const
 Tempcal to_tempcal(const FitResult& fit) {
   Tempcal cal;
   for (std::size_t i = 0; i < 3; ++i)
-    cal.gyro[i] = AxisTempcal{fit.axes[i].poly, fit.t_min_c, fit.t_max_c};
+    cal.gyro[i] =
+        AxisTempcal{fit.axes[i].poly, fit.t_min_c, fit.t_max_c, fit.axes[i].residual_rms_dps};
   return cal;
 }
 

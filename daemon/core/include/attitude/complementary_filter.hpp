@@ -14,6 +14,9 @@
 // heading comes from the gyro alone.
 //
 // Params, State and Coefficients are plain public structs; no step allocates or does I/O.
+#include <cstdint>
+#include <limits>
+
 #include <Eigen/Geometry>
 
 #include "attitude/filter_params.hpp"
@@ -50,6 +53,11 @@ struct ComplementaryState {
   Vec3 rest_acc_lp_g = Vec3::Zero();     // first-order low-pass of the accel, g
   bool rest_gyro_still = false;          // the last gyro step's half of the rest test held
   double rest_time_s = 0.0;              // how long the rest conditions have held, s
+  // The residual bias's uncertainty, and the rests its prior ruled out (bias_prior.hpp).
+  BiasPriorState bias_prior;
+  double temp_c = std::numeric_limits<double>::quiet_NaN();  // chip temperature now, degC
+  bool rest_rejecting = false;      // the rest conditions hold but the prior rules the rate out
+  std::uint64_t rest_rejected = 0;  // such stretches since init, never reset by a step
   // What the last accel step did.
   bool at_rest = false;         // rest held for rest_time_s: the bias follows the gyro
   bool accel_rejected = false;  // | |a| - 1 g | > accel_reject_g: tilt correction held
@@ -86,6 +94,9 @@ class ComplementaryFilter {
   // A sample whose interval is not integrated (it follows a gap): the next gyro step
   // starts from it.
   void restart_at(const Vec3& gyro_dps) { state_.gyro_last_dps = gyro_dps; }
+  // The chip temperature of the sample about to be stepped, degC (NaN: unknown): the
+  // bias prior's spread depends on it.
+  void set_temperature(double temp_c) { state_.temp_c = temp_c; }
   // The gyro input reads delta_dps more from now on: the residual bias (when one is
   // estimated: rest_bias or motion_bias_tau_s > 0; clamped to bias_max_dps), the rest
   // low-pass and the last sample move by it.
@@ -110,6 +121,10 @@ class ComplementaryFilter {
   Vec3 lowpass(const Vec3& acc_i, const ComplementaryCoefficients& c);
   Vec3 lowpass_startup(const Vec3& acc_i, double dt_s, const ComplementaryCoefficients& c);
   void update_rest_bias(const Vec3& accel_g, double dt_s, const ComplementaryCoefficients& c);
+  // One sample of the rest estimate: gated by the bias prior, taken with its gain.
+  void take_rest_sample(bool rest, double dt_s, const ComplementaryCoefficients& c);
+  // The bias held to bias_max_dps and to what the prior allows at the temperature now.
+  Vec3 clamp_to_prior(const Vec3& bias_dps) const;
   void update_motion_bias(const Eigen::Quaterniond& q_corr, double dt_s,
                           const ComplementaryCoefficients& c);
 

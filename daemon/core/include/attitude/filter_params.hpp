@@ -5,6 +5,7 @@
 // dt_max_s is Filter's sample acceptance). Parsed from [filter] straight into this struct.
 #include <optional>
 
+#include "attitude/bias_prior.hpp"
 #include "attitude/heading.hpp"
 #include "attitude/types.hpp"
 
@@ -61,6 +62,8 @@ struct FilterParams {
   double bias_tau_s = 3.0;         // time constant of the bias estimate at rest, s
   double bias_max_dps = 5.0;       // clamp on the residual bias estimate, deg/s
   double rest_filter_tau_s = 0.5;  // low-pass of gyro and accel for rest detection, s
+  // What the residual bias can be (bias_prior.hpp): rests it rules out are rejected.
+  BiasPriorParams bias_prior;
 
   // Slow residual bias estimation during motion (complementary mode only): the tilt
   // correction rate, mapped back to the body, is integrated with this time constant.

@@ -44,6 +44,7 @@ struct PipelineStatus {
   std::array<double, 3> residual_bias_dps{};  // the filter's residual bias estimate
   std::array<double, 3> tempcal_dps{};        // the tempcal correction at temp_c
   std::array<double, 3> drift_dps{};          // their sum: the gyro zero drift subtracted
+  std::uint64_t rest_rejected = 0;            // rests the bias prior ruled out (bias_prior.hpp)
 };
 
 struct PipelineOutput {

@@ -20,6 +20,7 @@ struct AxisTempcal {
   std::vector<double> poly;  // c0..cN, deg/s and degC; N <= 3
   double t_min_c = 0.0;      // calibrated range, degC
   double t_max_c = 0.0;
+  double residual_dps = 0.0;  // RMS residual of the fit it came from, deg/s (0: not given)
 };
 
 // One unit's calibration file ([tempcal] file): gyro drift over temperature and the

@@ -1,0 +1,194 @@
+// SPDX-License-Identifier: MIT
+// field_day: yaw and tilt RMS over a synthetic 30-minute day, through the whole chain
+// (Pipeline), for the calibration configurations of issue 25's table.
+//
+// The day: the board warms from 18 to 58 degC (a first-order approach, time constant
+// 7 min) while it moves; level yaw turns of up to 120 deg and roll/pitch tilts of up to
+// 20 deg (out and back), each a raised-cosine bump, so the ends of every motion are
+// slow; 8-10 s rests between the motions. The chip's drift: the seed's X/Y lines, X
+// (16 degC, 130 mdeg/s) -> (71 degC, -32 mdeg/s), Y (16, 10) -> (76, 1914), and a Z slope
+// of 10 mdeg/s/degC, plus the datasheet's rate noise (0.05 deg/s RMS per sample,
+// PS-MPU-6000A-00 table 6.1) at 100 Hz. Fixed seed: the figures are reproducible.
+//
+// Usage: field_day [--seed N]. Prints one line per configuration.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "attitude/pipeline.hpp"
+#include "attitude/rotation.hpp"
+
+namespace {
+
+using att::Vec3;
+
+constexpr double kDt_s = 0.01;
+constexpr double kDay_s = 1800.0;
+constexpr double kRad = std::numbers::pi / 180.0;
+
+double temp_at(double t_s) { return 58.0 - 40.0 * std::exp(-t_s / 420.0); }
+
+double line(double t0, double b0, double t1, double b1, double t) {
+  return b0 + (b1 - b0) * (t - t0) / (t1 - t0);
+}
+Vec3 drift_dps(double t_c) {
+  return {line(16, 0.130, 71, -0.032, t_c), line(16, 0.010, 76, 1.914, t_c),
+          -0.2 + 0.010 * (t_c - 20.0)};
+}
+
+// One motion: about body axis `axis` (0 roll, 1 pitch, 2 yaw), by angle_deg over
+// duration_s as a raised-cosine rate bump; tilts go out and come back (two bumps).
+struct Motion {
+  int axis = 2;
+  double angle_deg = 0.0;
+  double duration_s = 0.0;
+  double rest_s = 0.0;  // rest after it
+};
+
+std::vector<Motion> make_day(std::mt19937* rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Motion> day;
+  double t = 10.0;  // a first rest at power-on
+  while (t < kDay_s) {
+    Motion m;
+    const bool turn = u(*rng) < 0.6;
+    m.axis = turn ? 2 : (u(*rng) < 0.5 ? 0 : 1);
+    const double mag = turn ? 20.0 + 100.0 * u(*rng) : 5.0 + 15.0 * u(*rng);
+    m.angle_deg = (u(*rng) < 0.5 ? -1.0 : 1.0) * mag;
+    m.duration_s = turn ? 4.0 + 8.0 * u(*rng) : 3.0 + 4.0 * u(*rng);
+    m.rest_s = 8.0 + 2.0 * u(*rng);
+    day.push_back(m);
+    t += (turn ? 1.0 : 2.0) * m.duration_s + m.rest_s;
+  }
+  return day;
+}
+
+struct Truth {
+  std::vector<double> t_s;
+  std::vector<Eigen::Quaterniond> q;  // body -> NED
+  std::vector<Vec3> rate_dps;         // body
+};
+
+Truth make_truth(const std::vector<Motion>& day) {
+  Truth tr;
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  double t = 0.0;
+  auto push = [&](const Vec3& rate) {
+    q = (q * att::quat_from_rotation_vector(rate * (kRad * kDt_s))).normalized();
+    t += kDt_s;
+    tr.t_s.push_back(t);
+    tr.q.push_back(q);
+    tr.rate_dps.push_back(rate);
+  };
+  auto rest = [&](double s) {
+    for (int k = 0; k < std::lround(s / kDt_s); ++k) push(Vec3::Zero());
+  };
+  auto bump = [&](int axis, double angle_deg, double dur_s) {
+    const int n = static_cast<int>(std::lround(dur_s / kDt_s));
+    for (int k = 0; k < n; ++k) {
+      // Rate (1 - cos(2 pi s)) * angle / dur, s in (0, 1]: integrates to angle.
+      const double s = (k + 1.0) / n;
+      Vec3 r = Vec3::Zero();
+      r[axis] = angle_deg / dur_s * (1.0 - std::cos(2.0 * std::numbers::pi * s));
+      push(r);
+    }
+  };
+  rest(10.0);
+  for (const Motion& m : day) {
+    if (t >= kDay_s) break;
+    bump(m.axis, m.angle_deg, m.duration_s);
+    if (m.axis != 2) bump(m.axis, -m.angle_deg, m.duration_s);
+    rest(m.rest_s);
+  }
+  return tr;
+}
+
+struct Result {
+  double yaw_rms_deg = 0.0, tilt_rms_deg = 0.0;
+  std::uint64_t rest_rejected = 0;
+};
+
+Result run(const Truth& tr, const att::PipelineParams& p, unsigned seed) {
+  att::Pipeline pipe(p);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  double yaw2 = 0.0, tilt2 = 0.0;
+  for (std::size_t i = 0; i < tr.t_s.size(); ++i) {
+    att::ImuSample s;
+    s.t_s = tr.t_s[i];
+    s.temp_c = temp_at(s.t_s);
+    s.accel_g = tr.q[i].conjugate() * Vec3(0.0, 0.0, -1.0);  // specific force, body
+    s.gyro_dps = tr.rate_dps[i] + drift_dps(s.temp_c) + Vec3(noise(rng), noise(rng), noise(rng));
+    const att::PipelineOutput o = pipe.step(s);
+    const att::EulerDeg e = att::euler_deg(o.att.q_nb), r = att::euler_deg(tr.q[i]);
+    const double dyaw = std::remainder(e.yaw_deg - r.yaw_deg, 360.0);
+    yaw2 += dyaw * dyaw;
+    // Tilt error: the angle between the estimated and the true down in the body frame.
+    const Vec3 d_est = o.att.q_nb.conjugate() * Vec3(0, 0, 1);
+    const Vec3 d_true = tr.q[i].conjugate() * Vec3(0, 0, 1);
+    const double tilt = std::atan2(d_est.cross(d_true).norm(), d_est.dot(d_true)) / kRad;
+    tilt2 += tilt * tilt;
+  }
+  const double n = static_cast<double>(tr.t_s.size());
+  return {std::sqrt(yaw2 / n), std::sqrt(tilt2 / n),
+          pipe.filter().complementary().state().rest_rejected};
+}
+
+// An oven calibration: the drift lines over 0..100 degC, as `fit` would find them.
+att::Tempcal oven() {
+  att::Tempcal cal;
+  const Vec3 b0 = drift_dps(0.0), b1 = drift_dps(1.0);
+  for (int i = 0; i < 3; ++i)
+    cal.gyro[static_cast<std::size_t>(i)] = att::AxisTempcal{{b0[i], b1[i] - b0[i]}, 0.0, 100.0};
+  return cal;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  unsigned seed = 25;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--seed") == 0 && i + 1 < argc) {
+      seed = static_cast<unsigned>(std::strtoul(argv[++i], nullptr, 10));
+    } else {
+      std::fprintf(stderr, "usage: field_day [--seed N]\n");
+      return 2;
+    }
+  }
+  std::mt19937 rng(seed);
+  const Truth tr = make_truth(make_day(&rng));
+  struct Config {
+    const char* name;
+    att::PipelineParams p;
+  };
+  std::vector<Config> configs;
+  att::PipelineParams base;
+  base.mounting = *att::Mounting::from_name("none", nullptr);
+  att::PipelineParams ov = base;
+  ov.tempcal = oven();
+  configs.push_back({"oven calibration, default [filter]", ov});
+  att::PipelineParams ov_nogate = ov;
+  ov_nogate.filter.bias_prior.gate_sigma = 0.0;
+  configs.push_back({"oven calibration, rest_gate_sigma = 0 (no prior)", ov_nogate});
+  att::PipelineParams ov_norest = ov;
+  ov_norest.filter.rest_bias = false;
+  configs.push_back({"oven calibration, rest_bias = false", ov_norest});
+  configs.push_back({"no calibration, default [filter]", base});
+  att::PipelineParams nogate = base;
+  nogate.filter.bias_prior.gate_sigma = 0.0;
+  configs.push_back({"no calibration, rest_gate_sigma = 0 (no prior)", nogate});
+  std::printf("field day: %.0f s, %zu samples, %.1f -> %.1f degC, seed %u\n", kDay_s, tr.t_s.size(),
+              temp_at(0.0), temp_at(tr.t_s.back()), seed);
+  std::printf("%-52s %10s %10s %14s\n", "configuration", "yaw RMS", "tilt RMS", "rests rejected");
+  for (const Config& c : configs) {
+    const Result r = run(tr, c.p, seed + 1);
+    std::printf("%-52s %9.2f° %9.3f° %14llu\n", c.name, r.yaw_rms_deg, r.tilt_rms_deg,
+                static_cast<unsigned long long>(r.rest_rejected));
+  }
+  return 0;
+}
