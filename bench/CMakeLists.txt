@@ -19,3 +19,7 @@ target_link_libraries(fifo_vibration PRIVATE att_drivers att_core att_warnings)
 # bench_iio: the IIO driver's raw-mode read against a fake IIO tree (docs/performance.md).
 add_executable(bench_iio bench_iio.cpp)
 target_link_libraries(bench_iio PRIVATE att_drivers benchmark::benchmark att_warnings)
+# field_day: yaw and tilt RMS over a synthetic warming day, per calibration configuration
+# (docs/performance.md, "Gyro drift in the field").
+add_executable(field_day field_day.cpp)
+target_link_libraries(field_day PRIVATE att_core att_warnings)
