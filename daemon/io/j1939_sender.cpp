@@ -64,8 +64,8 @@ void J1939Sender::on_sample(const AttitudeSnapshot& snap) {
     if (i == kSsi2) {
       const EulerDeg e = euler_deg(snap);
       j1939::Ssi2 m;
-      m.pitch_deg = e.pitch;
-      m.roll_deg = e.roll;
+      m.pitch_deg = e.pitch_deg;
+      m.roll_deg = e.roll_deg;
       m.compensation = fault ? j1939::Compensation::error : j1939::Compensation::on;
       m.merit = fault ? FigureOfMerit::error
                 : (snap.flags & (kFlagAccelRejected | kFlagInitializing))

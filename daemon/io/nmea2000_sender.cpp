@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "attitude/rotation.hpp"
 #include "flag_names.hpp"
 #include "json_encode.hpp"
 #include "toml_reader.hpp"
@@ -78,10 +79,9 @@ void Nmea2000Sender::on_sample(const AttitudeSnapshot& snap) {
   const bool stale = (snap.flags & kFlagStale) != 0;
   const bool referenced = (snap.flags & kFlagYawUnreferenced) == 0;
   const double nan = std::nan("");
-  const EulerDeg e = euler_deg(snap);
-  const double roll = stale ? nan : e.roll * kRadPerDeg;
-  const double pitch = stale ? nan : e.pitch * kRadPerDeg;
-  const double yaw = stale || !referenced ? nan : e.yaw * kRadPerDeg;
+  double roll = nan, pitch = nan, yaw = nan;  // rad, straight from the core (PGN 127257 units)
+  if (!stale) euler_zyx_rad(to_quaternion(snap.q_nb), &roll, &pitch, &yaw);
+  if (!referenced) yaw = nan;
   const std::uint8_t sid = sid_;
   sid_ = next_counter(sid_);
   if (due[kAttitude])
