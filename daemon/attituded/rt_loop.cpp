@@ -310,29 +310,13 @@ void RtLoop::tick(double edge_t_s) {
   // then the heading step's.
   if (mag_.driver != nullptr) o.flags |= read_mag(read_s, &o);
 
-  io::AttitudeSnapshot s;
+  io::AttitudeSnapshot s = io::estimate_snapshot(o, newest);
   s.seq = ++seq_;
-  s.t_s = newest.t_s;
   // The wall clock of the newest sample: a FIFO sample is older than the read.
   s.wall_ns = wall_ns - static_cast<std::int64_t>(std::llround((read_s - newest.t_s) * 1e9));
-  s.q_nb = to_array(o.att.q_nb);
-  s.rate_dps = to_array(o.att.rate_dps);
-  s.accel_g = to_array(o.accel_body_g);
-  s.raw_accel_g = to_array(newest.accel_g);
-  s.raw_gyro_dps = to_array(newest.gyro_dps);
-  s.lin_accel_body_g = to_array(o.lin_accel.body_g);
-  s.lin_accel_ned_g = to_array(o.lin_accel.ned_g);
-  s.vib_accel_g = o.vibration.accel_g;
-  s.vib_gyro_dps = o.vibration.gyro_dps;
-  s.clip_accel = o.vibration.accel_clip;
-  s.clip_gyro = o.vibration.gyro_clip;
-  s.std_deg = {o.std.roll_deg, o.std.pitch_deg, o.std.yaw_deg};
   s.raw_mag = mag_.driver != nullptr && field_new_;
   if (s.raw_mag) s.raw_mag_uT = stats_.mag_field_uT;
-  s.temp_c = newest.temp_c;
-  s.dt_s = o.att.dt_s;
-  s.flags = o.flags | batch_.flags;
-  s.age_s = 0.0;
+  s.flags |= batch_.flags;
   handoff_.publish(s);
   last_valid_ = s;
 }

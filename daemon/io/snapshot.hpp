@@ -22,6 +22,7 @@
 #include <cstring>
 #include <type_traits>
 
+#include "attitude/pipeline.hpp"
 #include "attitude/units.hpp"
 
 namespace att::io {
@@ -79,6 +80,12 @@ struct AttitudeSnapshot {
 // Attitude as ZYX Euler angles, deg (the form CAN and the socket publish): att::euler_deg
 // of s.q_nb. Computed by the output that needs them, on the I/O thread, never in the loop.
 EulerDeg euler_deg(const AttitudeSnapshot& s);
+
+// The estimate's part of a snapshot: one pipeline step's output and the newest chip
+// sample of its batch (t_s, attitude, rates, accel, raw readings, vibration, sigma,
+// temperature, dt, the estimator's flags). The loop adds seq, wall_ns, the driver's
+// flags and the field.
+AttitudeSnapshot estimate_snapshot(const PipelineOutput& o, const ImuSample& newest);
 
 // Number of 64-bit words that hold a T.
 template <class T>

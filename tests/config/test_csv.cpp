@@ -54,13 +54,13 @@ TEST(Csv, BadInputNamesFileAndLine) {
       // strtod's hex is no time: the error is on its own line, not "out of order" on the next.
       {kHeader + "0.005,0,0,1,0,0,0,25\n0x10,0,0,1,0,0,0,25\n0.015,0,0,1,0,0,0,25\n",
        "in.csv:3: field 1 t_s (\"0x10\") is not a decimal number"},
-      // Beyond twice the MPU-6050's +-16 g full scale; outside -40 .. 85 degC (PS 6.1)
-      // with 10 below and 15 above.
+      // Beyond twice the MPU-6050's +-16 g full scale; outside its storage range
+      // -40 .. 125 degC (PS 7.1) with 10 below.
       {kHeader + "0,0,1e12,1,0,0,0,25\n", "in.csv:2: ay_g 1e+12 is beyond +-32 g"},
       {kHeader + "0,0,0,-32.5,0,0,0,25\n", "in.csv:2: az_g -32.5 is beyond +-32 g"},
       {kHeader + "0,0,0,1,0,0,0,-300\n", "in.csv:2: temp_c -300 is outside -50 .. 125 degC"},
       {kHeader + "0,0,0,1,0,0,0,-50.5\n", "in.csv:2: temp_c -50.5 is outside"},
-      {kHeader + "0,0,0,1,0,0,0,100.5\n", "in.csv:2: temp_c 100.5 is outside"},
+      {kHeader + "0,0,0,1,0,0,0,125.5\n", "in.csv:2: temp_c 125.5 is outside"},
   };
   for (const auto& c : cases) {
     // fmemopen needs a non-empty buffer that outlives the stream: /dev/null for "".
@@ -75,14 +75,15 @@ TEST(Csv, BadInputNamesFileAndLine) {
 }
 
 TEST(Csv, ReadingsAtTheRangeLimitsAreSamples) {
-  // 32 g (twice the +-16 g full scale) and -50 / 100 degC are still readings.
-  const std::string text = kHeader + "0,32,-32,1,0,0,0,-50\n0.005,0,0,1,0,0,0,100\n";
+  // 32 g (twice the +-16 g full scale) and -50 / 125 degC are still readings (a
+  // calibration sweep goes past the 85 degC operating range: the seed's to 100).
+  const std::string text = kHeader + "0,32,-32,1,0,0,0,-50\n0.005,0,0,1,0,0,0,125\n";
   std::FILE* f = from(text);
   RawCsvReader r(f, "in.csv");
   ImuSample s;
   EXPECT_TRUE(r.next(&s)) << r.error();
   EXPECT_TRUE(r.next(&s)) << r.error();
-  EXPECT_DOUBLE_EQ(s.temp_c, 100.0);
+  EXPECT_DOUBLE_EQ(s.temp_c, 125.0);
   std::fclose(f);
 }
 

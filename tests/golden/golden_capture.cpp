@@ -94,30 +94,16 @@ std::optional<Config> load(const char* path) {
   return cfg;
 }
 
-// The snapshot the loop publishes for a batch (rt_loop.cpp's tick, without a magnetometer).
+// The snapshot the loop publishes for a batch (rt_loop.cpp's tick, without a magnetometer):
+// the estimate's part is the loop's own function.
 io::AttitudeSnapshot snapshot(std::uint64_t seq, const SensorBatch& batch, const PipelineOutput& o,
                               double read_s) {
   const ImuSample& newest = batch.samples[batch.size - 1];
-  io::AttitudeSnapshot s;
+  io::AttitudeSnapshot s = io::estimate_snapshot(o, newest);
   s.seq = seq;
-  s.t_s = newest.t_s;
   const std::int64_t wall_ns = 1'798'761'600'000'000'000LL + std::llround(read_s * 1e9);
   s.wall_ns = wall_ns - std::llround((read_s - newest.t_s) * 1e9);
-  s.q_nb = to_array(o.att.q_nb);
-  s.rate_dps = to_array(o.att.rate_dps);
-  s.accel_g = to_array(o.accel_body_g);
-  s.raw_accel_g = to_array(newest.accel_g);
-  s.raw_gyro_dps = to_array(newest.gyro_dps);
-  s.lin_accel_body_g = to_array(o.lin_accel.body_g);
-  s.lin_accel_ned_g = to_array(o.lin_accel.ned_g);
-  s.vib_accel_g = o.vibration.accel_g;
-  s.vib_gyro_dps = o.vibration.gyro_dps;
-  s.clip_accel = o.vibration.accel_clip;
-  s.clip_gyro = o.vibration.gyro_clip;
-  s.std_deg = {o.std.roll_deg, o.std.pitch_deg, o.std.yaw_deg};
-  s.temp_c = newest.temp_c;
-  s.dt_s = o.att.dt_s;
-  s.flags = o.flags | batch.flags;
+  s.flags |= batch.flags;
   return s;
 }
 

@@ -166,7 +166,7 @@ TEST(MavlinkValues, AttitudeAndQuaternionCarryTheAttitudeAndTheTurnRate) {
   const auto q = att::test::quat_from_euler_deg(roll, pitch, yaw);
   CaptureUdp udp;
   io::MavlinkSenderParams p;
-  p.heartbeat_rate_hz = p.sys_status_rate_hz = p.highres_imu_rate_hz = 0;
+  p.heartbeat_rate_hz = p.sys_status_rate_hz = p.highres_imu_rate_hz = p.vibration_rate_hz = 0;
   p.attitude_rate_hz = p.attitude_quaternion_rate_hz = 200;
   io::MavlinkSender s(p, {}, &udp);
   s.poll(0.0);
