@@ -122,9 +122,9 @@ struct LoopStats {
   bool mag_fault = false;                // no valid field for mag.timeout: flag mag_fault
   std::array<double, 3> mag_field_uT{};  // the last field, MPU-6050 chip frame, µT
   PipelineCounters pipeline;
-  PipelineStatus filter;  // what the chain believes now (mode, bias, drift)
+  PipelineStatus filter;      // what the chain believes now (mode, bias, drift)
   VibrationStatus vibration;  // vibration metric and clip counts (attitude/vibration.hpp)
-  double rate_hz = 0.0;   // configured wake-up rate
+  double rate_hz = 0.0;       // configured wake-up rate
 };
 
 }  // namespace att

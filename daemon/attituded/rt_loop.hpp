@@ -27,10 +27,10 @@
 #include <string>
 
 #include "attitude/pipeline.hpp"
-#include "loop_params.hpp"
 #include "drivers/data_ready.hpp"
 #include "drivers/mag.hpp"
 #include "drivers/sensor.hpp"
+#include "loop_params.hpp"
 #include "loop_stats.hpp"
 #include "snapshot.hpp"
 

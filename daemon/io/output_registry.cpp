@@ -15,12 +15,7 @@ namespace {
 
 // One row per output.
 constexpr OutputEntry kOutputs[] = {
-    kCanOutput,
-    kSocketOutput,
-    kMavlinkOutput,
-    kJ1939Output,
-    kRos2Output,
-    kNmea2000Output,
+    kCanOutput, kSocketOutput, kMavlinkOutput, kJ1939Output, kRos2Output, kNmea2000Output,
 };
 
 }  // namespace

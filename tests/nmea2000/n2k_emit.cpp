@@ -10,7 +10,8 @@
 //   claim      polls for 0.3 s: the claim stands at 0.25 s
 //   unref      1 s, yaw unreferenced (gyro only), at rest
 //   ref        1 s, yaw 30 deg referenced, turning at 5 deg/s (body rates from the
-//              inverse Euler kinematics q = psi' sin(roll) cos(pitch), r = psi' cos(roll) cos(pitch))
+//              inverse Euler kinematics q = psi' sin(roll) cos(pitch), r = psi' cos(roll)
+//              cos(pitch))
 //   stale      0.5 s, sensor outage (stale, sensor_fault)
 //   request    ISO Requests for 126996 and 60928 from address 0x20
 #include <cmath>
