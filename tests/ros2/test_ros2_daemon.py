@@ -38,7 +38,17 @@ class Listener:
     drains its stdout as it comes, so a full pipe never holds back its DDS threads."""
 
     def __init__(self, seconds, domain=0, ns=""):
-        self.proc = subprocess.Popen([LISTEN, str(domain), str(seconds), ns],
+        # The listener is the independent peer, not the code under test. Built with
+        # ASan (the sanitizer stage), it stops in libfastrtps 2.9 itself: deleting a
+        # DataReader frees a StatisticsReaderImpl (64 bytes) as an RTPSReader (56), a
+        # new-delete size mismatch inside the library. That one check is off for the
+        # listener only, with leak detection (what the library leaves at exit); the daemon
+        # keeps every check. Without ASan nobody reads the option.
+        env = dict(os.environ)
+        env["ASAN_OPTIONS"] = ":".join(
+            o for o in (env.get("ASAN_OPTIONS", ""), "new_delete_type_mismatch=0:detect_leaks=0")
+            if o)
+        self.proc = subprocess.Popen([LISTEN, str(domain), str(seconds), ns], env=env,
                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         line = self.proc.stdout.readline().strip()
         if line != "listening":
