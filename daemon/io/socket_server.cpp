@@ -645,19 +645,19 @@ SocketServerParams parse_socket_section(TomlSection& s) {
   return c;
 }
 
-std::unique_ptr<Output> make_socket_server(const SocketServerParams& config, const OutputEnv& env,
+std::unique_ptr<Output> make_socket_server(const SocketServerParams& params, const OutputEnv& env,
                                            std::string* error) {
-  SocketServerParams params = config;
-  params.loop_rate_hz = env.loop_rate_hz;
+  SocketServerParams with_rate = params;
+  with_rate.loop_rate_hz = env.loop_rate_hz;
   SocketServerCallbacks callbacks{env.reload, env.log, env.config};
   std::unique_ptr<SocketServer> server;
   const bool activated = sd_listen_fds(1) >= 1;  // 1: unsets LISTEN_FDS, ask once
   if (activated) {
-    server = std::make_unique<SocketServer>(SD_LISTEN_FDS_START, params, std::move(callbacks));
+    server = std::make_unique<SocketServer>(SD_LISTEN_FDS_START, with_rate, std::move(callbacks));
     if (env.info)
       env.info("socket: activated by systemd (fd " + std::to_string(SD_LISTEN_FDS_START) + ")");
   } else {
-    server = std::make_unique<SocketServer>(params, std::move(callbacks));
+    server = std::make_unique<SocketServer>(with_rate, std::move(callbacks));
   }
   if (!server->ok()) {
     *error = server->error();

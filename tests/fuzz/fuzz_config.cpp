@@ -8,7 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "can_sender.hpp"
 #include "config.hpp"
+#include "socket_server.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
@@ -23,9 +25,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (!errors.empty()) std::abort();
   // Ranges from etc/attituded.toml.
   if (!(cfg->loop.rate_hz >= 1.0 && cfg->loop.rate_hz <= 1000.0)) std::abort();
-  const auto& sock = cfg->socket.params;
+  const auto& sock = cfg->outputs.params.get<att::io::SocketServerParams>("socket");
   if (sock.max_clients < 1 || sock.path.empty() || sock.path.size() > 107) std::abort();
-  if (cfg->can.params.base_id > 0x7FC) std::abort();
+  if (cfg->outputs.params.get<att::io::CanSenderParams>("can").base_id > 0x7FC) std::abort();
   if (!std::isfinite(cfg->filter.tau_s)) std::abort();
   return 0;
 }
