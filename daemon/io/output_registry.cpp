@@ -33,8 +33,11 @@ bool OutputSections::enabled(std::string_view name) const {
 
 void OutputSections::set_enabled(std::string_view name, bool on) {
   const auto it = std::find(enabled_.begin(), enabled_.end(), name);
-  if (on && it == enabled_.end()) enabled_.emplace_back(name);
-  if (!on && it != enabled_.end()) enabled_.erase(it);
+  if (it == enabled_.end()) {
+    if (on) enabled_.emplace_back(name);
+  } else if (!on) {
+    enabled_.erase(it);
+  }
 }
 
 bool make_outputs(std::span<const OutputEntry> table, const OutputSections& sections,
