@@ -168,11 +168,7 @@ void CanSender::on_sample(const AttitudeSnapshot& snap) {
   }
 }
 
-double CanSender::next_output_due_s() const {
-  double due = HUGE_VAL;
-  for (const RateGate& g : gates_) due = std::fmin(due, rate_gate_next_due_s(g));
-  return due;
-}
+double CanSender::next_output_due_s() const { return rate_gates_next_due_s(gates_); }
 
 nlohmann::json CanSender::stats_json() const {
   nlohmann::json j = counters_json<CanSenderCounters>(counters_, kCanSenderCounterFields);

@@ -93,11 +93,7 @@ void J1939Sender::on_sample(const AttitudeSnapshot& snap) {
   }
 }
 
-double J1939Sender::next_output_due_s() const {
-  double due = HUGE_VAL;
-  for (const RateGate& g : gates_) due = std::fmin(due, rate_gate_next_due_s(g));
-  return due;
-}
+double J1939Sender::next_output_due_s() const { return rate_gates_next_due_s(gates_); }
 
 nlohmann::json J1939Sender::stats_json() const {
   nlohmann::json j = counters_json<J1939SenderCounters>(counters_, kJ1939SenderCounterFields);

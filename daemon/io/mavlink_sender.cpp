@@ -333,11 +333,7 @@ void MavlinkSender::on_sample(const AttitudeSnapshot& snap) {
   }
 }
 
-double MavlinkSender::next_output_due_s() const {
-  double due = HUGE_VAL;
-  for (const RateGate& g : gates_) due = std::fmin(due, rate_gate_next_due_s(g));
-  return due;
-}
+double MavlinkSender::next_output_due_s() const { return rate_gates_next_due_s(gates_); }
 
 MavlinkSenderParams parse_mavlink_section(TomlSection& s) {
   MavlinkSenderParams m;

@@ -103,11 +103,7 @@ void Nmea2000Sender::on_sample(const AttitudeSnapshot& snap) {
   }
 }
 
-double Nmea2000Sender::next_output_due_s() const {
-  double due = HUGE_VAL;
-  for (const RateGate& g : gates_) due = std::fmin(due, rate_gate_next_due_s(g));
-  return due;
-}
+double Nmea2000Sender::next_output_due_s() const { return rate_gates_next_due_s(gates_); }
 
 Nmea2000SenderParams parse_nmea2000_section(TomlSection& s) {
   Nmea2000SenderParams p;

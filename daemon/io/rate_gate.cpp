@@ -34,4 +34,10 @@ double rate_gate_next_due_s(const RateGate& gate) {
   return gate.next_due_s;
 }
 
+double rate_gates_next_due_s(std::span<const RateGate> gates) {
+  double due = HUGE_VAL;
+  for (const RateGate& g : gates) due = std::fmin(due, rate_gate_next_due_s(g));
+  return due;
+}
+
 }  // namespace att::io

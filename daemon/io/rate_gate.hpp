@@ -4,6 +4,7 @@
 // per-message rates). Pure: the time is the sample's own timestamp, so tests drive it
 // with a synthetic time base and batches drained from the ring decimate correctly.
 #include <cstdint>
+#include <span>
 
 namespace att::io {
 
@@ -30,5 +31,7 @@ bool rate_gate_pass(RateGate* gate, std::uint64_t seq, double t_s, double dt_s);
 // -inf when it would pass the very next one (not started, or every sample), +inf when
 // it is off. The I/O thread sleeps until the first sink falls due.
 double rate_gate_next_due_s(const RateGate& gate);
+// The earliest of several gates' (an output with one gate per message).
+double rate_gates_next_due_s(std::span<const RateGate> gates);
 
 }  // namespace att::io
